@@ -1,0 +1,34 @@
+# Task runner: every target bootstraps the virtual environment it needs.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup test lint pytest demo urdf validate clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	touch $(STAMP)
+
+lint: setup
+	$(BIN)/ruff check toolkit tests
+
+pytest: setup
+	$(BIN)/python -m pytest -q
+
+test: lint pytest
+
+urdf: setup
+	$(BIN)/python -m toolkit urdf --out urdf
+
+validate: setup
+	$(BIN)/python -m toolkit validate
+
+demo: urdf validate
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .ruff_cache .mypy_cache

@@ -1,0 +1,131 @@
+"""``inspect``: what the toolkit reads from a URDF, and its dynamics at one state."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from toolkit.cli.arguments import finite_or_none, load_model, number_list
+from toolkit.kinematics.configuration import Configuration
+from toolkit.model.planar_model import PlanarModel
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Register the command."""
+    parser = commands.add_parser(
+        "inspect", help="joints, plane, masses, and M, c, J, w of a planar URDF at q"
+    )
+    parser.add_argument("urdf", help="URDF file (or a preset name: arm3, arm3s, arm4, arm6, arm7)")
+    parser.add_argument("--tip", help="end-effector link (default: the unique leaf)")
+    parser.add_argument(
+        "--package-dir", action="append", default=[], help="folder for package:// URIs"
+    )
+    parser.add_argument("--q", help="joint positions a,b,... (default zero)")
+    parser.add_argument("--qd", help="joint velocities a,b,... (default zero)")
+    parser.add_argument("--deg", action="store_true", help="angles in degrees (in and out)")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.set_defaults(run=run)
+
+
+def _angle_scale(model: PlanarModel, degrees: bool) -> np.ndarray:
+    """Per-joint factor from SI to output units (degrees for revolute joints with --deg)."""
+    revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
+    return np.where(revolute & degrees, 180.0 / np.pi, 1.0)
+
+
+def report(model: PlanarModel, q: np.ndarray, qd: np.ndarray, degrees: bool) -> dict:
+    """The JSON-ready description of ``model`` at (q, q̇)."""
+    state = Configuration(model, q, qd)
+    scale = _angle_scale(model, degrees)
+    joints = []
+    for i, name in enumerate(model.joint_names):
+        joints.append(
+            {
+                "name": name,
+                "type": model.chain.joint_types[i],
+                "link": model.link_names[i],
+                "length": float(model.link_lengths[i]),
+                "mass": float(model.masses[i]),
+                "lower": finite_or_none(model.lower[i] * scale[i]),
+                "upper": finite_or_none(model.upper[i] * scale[i]),
+            }
+        )
+    return {
+        "name": model.name,
+        "source": model.source,
+        "dof": model.dof,
+        "joints": joints,
+        "angle_unit": "deg" if degrees else "rad",
+        "plane_normal": model.plane.normal.tolist(),
+        "plane_basis": model.plane.basis.T.tolist(),
+        "tip": model.tip_link,
+        "q": (q * scale).tolist(),
+        "qd": (qd * scale).tolist(),
+        "tip_position": state.tip_position.tolist(),
+        "mass_matrix": state.mass_matrix.tolist(),
+        "nonlinear_effects": state.nonlinear_effects.tolist(),
+        "jacobian": state.tip_jacobian.tolist(),
+        "manipulability": state.manipulability,
+        "geometry": {
+            "collision": model.collision_model is not None,
+            "visual": model.visual_model is not None,
+        },
+    }
+
+
+def _matrix(rows: list[list[float]], indent: str = "    ") -> str:
+    return "\n".join(indent + " ".join(f"{v:12.6f}" for v in row) for row in rows)
+
+
+def format_report(data: dict) -> str:
+    """The human-readable form of :func:`report`."""
+    unit = data["angle_unit"]
+    e1, e2 = data["plane_basis"]
+    lines = [
+        f"robot      {data['name']}  ({data['source']})",
+        f"dof        {data['dof']}",
+        f"tip        {data['tip']}",
+        f"plane      normal {np.round(data['plane_normal'], 6).tolist()}, "
+        f"e1 {np.round(e1, 6).tolist()}, e2 {np.round(e2, 6).tolist()}",
+        "joints     name            type       link            length [m]  mass [kg]"
+        f"  limits [{unit}]",
+    ]
+    for joint in data["joints"]:
+        low = "-inf" if joint["lower"] is None else f"{joint['lower']:.4g}"
+        high = "inf" if joint["upper"] is None else f"{joint['upper']:.4g}"
+        lines.append(
+            f"           {joint['name']:<15} {joint['type']:<10} {joint['link']:<15} "
+            f"{joint['length']:>10.4f} {joint['mass']:>10.4f}  [{low}, {high}]"
+        )
+    lines += [
+        f"q  [{unit}]    {np.round(data['q'], 6).tolist()}",
+        f"qd [{unit}/s]  {np.round(data['qd'], 6).tolist()}",
+        f"tip position [m]  {np.round(data['tip_position'], 6).tolist()}",
+        "mass matrix M [kg m²]",
+        _matrix(data["mass_matrix"]),
+        "nonlinear effects c [N m]",
+        _matrix([data["nonlinear_effects"]]),
+        "tip Jacobian (2×n) [m/rad]",
+        _matrix(data["jacobian"]),
+        f"manipulability w = sqrt(det(J Jᵀ)) = {data['manipulability']:.6g} m²",
+    ]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, evaluate at the given state, print."""
+    model = load_model(args.urdf, args.tip, args.package_dir)
+    q = number_list(args.q, "--q", model.dof, args.deg)
+    qd = number_list(args.qd, "--qd", model.dof, args.deg)
+    if args.deg:
+        # Only revolute joints are angles; prismatic entries stay in metres.
+        revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
+        raw_q = number_list(args.q, "--q", model.dof)
+        raw_qd = number_list(args.qd, "--qd", model.dof)
+        q = np.where(revolute, q, raw_q)
+        qd = np.where(revolute, qd, raw_qd)
+    data = report(model, q, qd, args.deg)
+    print(json.dumps(data, indent=2) if args.json else format_report(data))
+    return 0

@@ -1,0 +1,117 @@
+"""The parameters of a planar serial arm of revolute joints, as a small immutable record."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from toolkit.errors import InputError
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    r"""A planar serial arm: n revolute joints about z, link i along its local x.
+
+    Link i is a uniform thin rod of length ``link_lengths[i]`` [m] and mass
+    ``link_masses[i]`` [kg]: centre of mass at l_i/2 on the link's x axis and
+    I_yy = I_zz = m_i l_i²/12 about it (I_xx = 0), which is the pseudo-inertia the
+    thesis uses in eqs. (3.61)–(3.63).
+
+    Attributes:
+        name: Robot name written into the URDF.
+        link_lengths: l_i [m], all positive.
+        link_masses: m_i [kg], all positive.
+        joint_lower: Lower joint limits [rad].
+        joint_upper: Upper joint limits [rad].
+        radius: Radius of the link's visual and collision cylinder [m].
+        q0: A reference configuration [rad] (the thesis's initial joint angles).
+        effort: Joint effort limit written into the URDF [N m].
+        velocity: Joint velocity limit written into the URDF [rad/s].
+        source: Where the numbers come from (thesis table), for documentation.
+    """
+
+    name: str
+    link_lengths: tuple[float, ...]
+    link_masses: tuple[float, ...]
+    joint_lower: tuple[float, ...]
+    joint_upper: tuple[float, ...]
+    radius: float = 0.02
+    q0: tuple[float, ...] = ()
+    effort: float = 1000.0
+    velocity: float = 10.0
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        n = len(self.link_lengths)
+        if n < 1:
+            raise InputError(f"arm '{self.name}': needs at least one link")
+        for key in ("link_masses", "joint_lower", "joint_upper"):
+            if len(getattr(self, key)) != n:
+                raise InputError(
+                    f"arm '{self.name}': {key} has {len(getattr(self, key))} entries, "
+                    f"expected {n} (one per link)"
+                )
+        if self.q0 and len(self.q0) != n:
+            raise InputError(f"arm '{self.name}': q0 has {len(self.q0)} entries, expected {n}")
+        values = (*self.link_lengths, *self.link_masses, *self.joint_lower, *self.joint_upper)
+        if not all(math.isfinite(v) for v in values):
+            raise InputError(f"arm '{self.name}': lengths, masses and limits must be finite")
+        if min(self.link_lengths) <= 0.0:
+            raise InputError(f"arm '{self.name}': link lengths must be positive [m]")
+        if min(self.link_masses) <= 0.0:
+            raise InputError(f"arm '{self.name}': link masses must be positive [kg]")
+        if any(lo >= up for lo, up in zip(self.joint_lower, self.joint_upper, strict=True)):
+            raise InputError(f"arm '{self.name}': every joint needs lower < upper [rad]")
+        if not self.radius > 0.0:
+            raise InputError(f"arm '{self.name}': radius must be positive [m]")
+
+    @property
+    def dof(self) -> int:
+        """Number of joints n."""
+        return len(self.link_lengths)
+
+    @property
+    def q0_array(self) -> np.ndarray:
+        """The reference configuration as an array [rad] (zeros when none is given)."""
+        return np.array(self.q0 if self.q0 else (0.0,) * self.dof, dtype=float)
+
+
+def planar_arm(
+    name: str,
+    link_lengths: npt.ArrayLike,
+    link_masses: npt.ArrayLike,
+    q_max: npt.ArrayLike | float = math.pi,
+    radius: float = 0.02,
+    q0: npt.ArrayLike | None = None,
+    source: str = "",
+) -> ArmSpec:
+    """Build an :class:`ArmSpec` with symmetric joint limits |q_i| <= q_max_i.
+
+    Args:
+        name: Robot name.
+        link_lengths: l_i [m], any number of links.
+        link_masses: m_i [kg], one per link.
+        q_max: Symmetric joint limit [rad], one per joint or one for all.
+        radius: Link radius [m].
+        q0: Reference configuration [rad].
+        source: Provenance of the numbers.
+
+    Returns:
+        The arm's specification.
+    """
+    lengths = np.atleast_1d(np.asarray(link_lengths, dtype=float))
+    masses = np.atleast_1d(np.asarray(link_masses, dtype=float))
+    limits = np.broadcast_to(np.asarray(q_max, dtype=float), lengths.shape)
+    return ArmSpec(
+        name=name,
+        link_lengths=tuple(float(v) for v in lengths),
+        link_masses=tuple(float(v) for v in masses),
+        joint_lower=tuple(-float(v) for v in limits),
+        joint_upper=tuple(float(v) for v in limits),
+        radius=float(radius),
+        q0=() if q0 is None else tuple(float(v) for v in np.atleast_1d(q0)),
+        source=source,
+    )

@@ -1,0 +1,74 @@
+"""The toolkit's exception hierarchy.
+
+Every failure the library signals on purpose is a :class:`ToolkitError`. The command
+line turns one into a single line on stderr and a non-zero exit; anything else is a bug.
+"""
+
+from __future__ import annotations
+
+
+class ToolkitError(Exception):
+    """Root of every error the toolkit raises on purpose."""
+
+
+class InputError(ToolkitError, ValueError):
+    """An argument has the wrong shape, type or value."""
+
+
+class UrdfError(ToolkitError):
+    """A URDF cannot be used by the toolkit.
+
+    Attributes:
+        source: Where the URDF came from (a path, or ``"<string>"``).
+    """
+
+    def __init__(self, message: str, source: str = "<string>") -> None:
+        super().__init__(f"{source}: {message}")
+        self.source = source
+
+
+class UrdfSyntaxError(UrdfError):
+    """The file is unreadable, is not XML, or is not a well-formed URDF robot."""
+
+
+class ChainError(UrdfError):
+    """The links and joints do not form one serial chain to a well-defined tip."""
+
+
+class NotPlanarError(UrdfError):
+    """The joint axes do not define a single plane of motion."""
+
+
+class UnsupportedJointError(UrdfError):
+    """A joint type that a planar serial arm cannot have (floating, planar, ...)."""
+
+
+class InertialError(UrdfError):
+    """A moving link has no inertial, or a mass or inertia that is not physical."""
+
+
+class ModelMismatchError(UrdfError):
+    """Pinocchio parsed the URDF differently from what the file says."""
+
+
+class ConfigurationError(InputError):
+    """A joint configuration or velocity has the wrong length or is not finite."""
+
+
+class FrameError(InputError):
+    """A link or frame name that the model does not have."""
+
+
+__all__ = [
+    "ChainError",
+    "ConfigurationError",
+    "FrameError",
+    "InertialError",
+    "InputError",
+    "ModelMismatchError",
+    "NotPlanarError",
+    "ToolkitError",
+    "UnsupportedJointError",
+    "UrdfError",
+    "UrdfSyntaxError",
+]
