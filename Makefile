@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test lint pytest demo urdf validate clean
+.PHONY: setup test lint format pytest demo urdf validate clean
 
 setup: $(STAMP)
 
@@ -16,6 +16,12 @@ $(STAMP): pyproject.toml
 
 lint: setup
 	$(BIN)/ruff check toolkit tests
+	$(BIN)/ruff format --check toolkit tests
+	$(BIN)/mypy toolkit
+
+format: setup
+	$(BIN)/ruff format toolkit tests
+	$(BIN)/ruff check --fix toolkit tests
 
 pytest: setup
 	$(BIN)/python -m pytest -q

@@ -38,9 +38,7 @@ def run(args: argparse.Namespace) -> int:
         write_text_atomic(path, text)
         print(f"wrote {path}")
     if stale:
-        raise StaleUrdfError(
-            f"stale URDF files (run `python -m toolkit urdf`): {', '.join(stale)}"
-        )
+        raise StaleUrdfError(f"stale URDF files (run `python -m toolkit urdf`): {', '.join(stale)}")
     if args.check:
         print(f"{len(PRESETS)} URDF files up to date in {args.out}")
     return 0

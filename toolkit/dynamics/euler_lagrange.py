@@ -93,7 +93,9 @@ def pseudo_inertia(mass: float, com: npt.ArrayLike, inertia_at_com: npt.ArrayLik
         inertia_at_com: 3×3 inertia about the COM, link-frame axes [kg m²].
     """
     c = np.asarray(com, dtype=float)
-    I_o = np.asarray(inertia_at_com, dtype=float) + mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
+    I_o = np.asarray(inertia_at_com, dtype=float) + mass * (
+        float(c @ c) * np.eye(3) - np.outer(c, c)
+    )
     J = np.zeros((4, 4))
     J[:3, :3] = 0.5 * np.trace(I_o) * np.eye(3) - I_o
     J[:3, 3] = mass * c
@@ -112,7 +114,9 @@ class EulerLagrangeReference:
     def __init__(self, chain: KinematicChain) -> None:
         self.chain = chain
         self.n = chain.dof
-        self.Q = [q_matrix(kind, axis) for kind, axis in zip(chain.joint_types, chain.axes, strict=True)]
+        self.Q = [
+            q_matrix(kind, axis) for kind, axis in zip(chain.joint_types, chain.axes, strict=True)
+        ]
         self.J = [
             pseudo_inertia(m, c, inertia)
             for m, c, inertia in zip(chain.masses, chain.coms, chain.inertias, strict=True)
@@ -137,7 +141,9 @@ class EulerLagrangeReference:
         """∂A_i^{i-1}/∂q_i = P_i Q_i exp(Q_i q_i) (eq. 3.12 in the URDF ordering)."""
         chain = self.chain
         return [
-            chain.placements[i] @ self.Q[i] @ _joint_motion(chain.joint_types[i], chain.axes[i], q[i])
+            chain.placements[i]
+            @ self.Q[i]
+            @ _joint_motion(chain.joint_types[i], chain.axes[i], q[i])
             for i in range(self.n)
         ]
 

@@ -77,7 +77,9 @@ class Configuration:
     def point_position(self, frame_id: int, point: npt.ArrayLike = (0.0, 0.0, 0.0)) -> np.ndarray:
         """A point given in a frame's coordinates [m], in plane coordinates [m]."""
         pose = self.data.oMf[frame_id]
-        return self.model.plane.to_plane(pose.rotation @ np.asarray(point, float) + pose.translation)
+        return self.model.plane.to_plane(
+            pose.rotation @ np.asarray(point, float) + pose.translation
+        )
 
     @cached_property
     def tip_position(self) -> np.ndarray:
@@ -164,8 +166,8 @@ class Configuration:
         velocity = pin.getFrameVelocity(model, data, frame_id, _WORLD)
         offset = data.oMf[frame_id].rotation @ np.asarray(point, dtype=float)
         omega, alpha = velocity.angular, acceleration.angular
-        linear = acceleration.linear + np.cross(alpha, offset) + np.cross(
-            omega, np.cross(omega, offset)
+        linear = (
+            acceleration.linear + np.cross(alpha, offset) + np.cross(omega, np.cross(omega, offset))
         )
         plane = self.model.plane
         result = plane.to_plane(linear)

@@ -134,10 +134,10 @@ def _merge_inertia(
     bodies: list[tuple[float, np.ndarray, np.ndarray]],
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """Combine (mass, com, inertia about com) records given in one frame."""
-    mass = sum(m for m, _, _ in bodies)
+    mass = float(sum(m for m, _, _ in bodies))
     if mass <= 0.0:
         return 0.0, np.zeros(3), np.zeros((3, 3))
-    com = sum(m * c for m, c, _ in bodies) / mass
+    com = np.sum([m * c for m, c, _ in bodies], axis=0) / mass
     inertia = np.zeros((3, 3))
     for m, c, tensor in bodies:
         d = c - com

@@ -15,8 +15,8 @@ import pinocchio as pin
 
 from toolkit.errors import ChainError, InputError, ModelMismatchError, UrdfSyntaxError
 from toolkit.model.chain import KinematicChain, build_chain
-from toolkit.model.plane import find_plane
 from toolkit.model.planar_model import PlanarModel
+from toolkit.model.plane import find_plane
 from toolkit.model.urdf_tree import UrdfTree, parse_urdf
 
 LOGGER = logging.getLogger(__name__)
@@ -71,7 +71,9 @@ def _load_geometry(
         return pin.buildGeomFromUrdfString(full_model, xml, kind, None, list(package_dirs))
     except Exception as error:
         message = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        text = f"{source}: {label} geometry not loaded ({message}); kinematics and dynamics unaffected"
+        text = (
+            f"{source}: {label} geometry not loaded ({message}); kinematics and dynamics unaffected"
+        )
         LOGGER.warning(text)
         warnings.warn(text, MissingGeometryWarning, stacklevel=3)
         return None
@@ -152,7 +154,9 @@ def load(
     visual = _load_geometry(full_model, xml, pin.GeometryType.VISUAL, dirs, tree.source)
     locked = [full_model.getJointId(name) for name in chain.locked_joints]
     if locked:
-        LOGGER.info("%s: locking joints off the chain at zero: %s", tree.source, chain.locked_joints)
+        LOGGER.info(
+            "%s: locking joints off the chain at zero: %s", tree.source, chain.locked_joints
+        )
         reference = pin.neutral(full_model)
         model = pin.buildReducedModel(full_model, locked, reference)
         if collision is not None:

@@ -102,7 +102,7 @@ class PlanarModel:
             FrameError: When the model has no such link.
         """
         if not self.model.existFrame(link, pin.BODY):
-            links = ", ".join(self.link_names + (self.tip_link,))
+            links = ", ".join((*self.link_names, self.tip_link))
             raise FrameError(f"no link '{link}' in '{self.name}'; moving links and tip: {links}")
         return int(self.model.getFrameId(link, pin.BODY))
 

@@ -85,7 +85,10 @@ def find_plane(chain: KinematicChain, source: str = "<string>") -> Plane:
                 )
     else:
         spanning = [
-            (i, k) for i in prismatic for k in prismatic if k > i and not _parallel(axes[i], axes[k])
+            (i, k)
+            for i in prismatic
+            for k in prismatic
+            if k > i and not _parallel(axes[i], axes[k])
         ]
         if not spanning:
             raise NotPlanarError(

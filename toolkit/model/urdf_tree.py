@@ -294,7 +294,9 @@ def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
         if joint.child in children:
             raise UrdfSyntaxError(f"link '{joint.child}' is the child of two joints", source)
         if joint.child == joint.parent:
-            raise UrdfSyntaxError(f"joint '{joint.name}' connects link '{joint.child}' to itself", source)
+            raise UrdfSyntaxError(
+                f"joint '{joint.name}' connects link '{joint.child}' to itself", source
+            )
         children.add(joint.child)
         joints[joint.name] = joint
     return UrdfTree(

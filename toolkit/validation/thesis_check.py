@@ -110,7 +110,9 @@ def compare_all() -> list[Comparison]:
 
 def format_table(rows: list[Comparison]) -> str:
     """A plain-text table: one line per equation, then the worst entry of each."""
-    header = f"{'eq.':<6}{'arm':<6}{'qty':<5}{'max |computed-printed|':>24}{'|pin-ref|':>12}  verdict"
+    header = (
+        f"{'eq.':<6}{'arm':<6}{'qty':<5}{'max |computed-printed|':>24}{'|pin-ref|':>12}  verdict"
+    )
     lines = [header, "-" * len(header)]
     for row in rows:
         verdict = "reproduced" if row.reproduced else "NOT reproduced"
