@@ -127,7 +127,7 @@ def format_table(rows: list[Comparison]) -> str:
         index = np.unravel_index(int(np.argmax(diff)), diff.shape)
         where = f"[{index[1] + 1}]" if row.quantity == "c" else f"[{index[0] + 1},{index[1] + 1}]"
         lines.append(
-            f"  ({row.equation}) {row.quantity}{where}: {row.printed[index]:.6g} / "
+            f"  ({row.equation}) {row.quantity}{where}: {row.printed[index]:.4f} / "
             f"{row.pinocchio[index]:.6f} / {row.reference[index]:.6f}"
         )
     lines.append("")
