@@ -11,13 +11,17 @@ All positions are in plane coordinates (metres along e1, e2 of
 from __future__ import annotations
 
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from toolkit.errors import ConfigurationError
+from toolkit.errors import ConfigurationError, InputError
 from toolkit.model.planar_model import PlanarModel
+
+if TYPE_CHECKING:
+    from toolkit.collision.scene import CollisionScene, LinkObstacleDistances
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -45,10 +49,20 @@ class Configuration:
         model: The loaded arm.
         q: Joint positions, one per joint [rad or m].
         qd: Joint velocities [rad/s or m/s]; default zero.
+        scene: Obstacles for :attr:`distances` (true link–obstacle distances).
     """
 
-    def __init__(self, model: PlanarModel, q: npt.ArrayLike, qd: npt.ArrayLike | None = None):
+    def __init__(
+        self,
+        model: PlanarModel,
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike | None = None,
+        scene: CollisionScene | None = None,
+    ):
+        if scene is not None and scene.model is not model:
+            raise InputError("the collision scene was built for another model")
         self.model = model
+        self.scene = scene
         self.data = model.model.createData()
         self.update(q, qd)
 
@@ -180,13 +194,105 @@ class Configuration:
         """J̇₁q̇ of the tip position [m/s²] (eqs. 5.3, 5.6)."""
         return self.point_jdot_qdot(self.model.tip_frame_id)
 
+    def point_jacobian_derivative(
+        self, frame_id: int, point: npt.ArrayLike = (0.0, 0.0, 0.0)
+    ) -> np.ndarray:
+        r"""∂J/∂q of a point fixed in a frame, planar and analytic: [:, j, k] = ∂J_j/∂q_k.
+
+        With R the in-plane rotation by +90°, s_j = ±1 the sense of revolute axis j about
+        the normal, o_j joint j's origin, a_j prismatic axis j (in the plane) and p the
+        point, for joints j, k that move the point (columns of other joints are zero):
+
+        .. math::
+            \partial J_j/\partial q_k = \begin{cases}
+              -s_j s_k (p - o_{\max(j,k)}) & j, k \text{ revolute} \\
+              s_{\min} R\, a_{\max} & \text{one revolute (the lower index), one prismatic} \\
+              0 & \text{otherwise}
+            \end{cases}
+
+        Returns:
+            (2, n, n) [m/rad²], symmetric in its last two indices.
+        """
+        model, data, plane = self.model.model, self.data, self.model.plane
+        n = self.model.dof
+        body = int(model.frames[frame_id].parentJoint)
+        pose = data.oMf[frame_id]
+        p = plane.to_plane(pose.rotation @ np.asarray(point, dtype=float) + pose.translation)
+        kinds = self.model.chain.joint_types
+        origins = np.zeros((n, 2))
+        senses = np.zeros(n)
+        axes = np.zeros((n, 2))
+        for j in range(n):
+            joint_pose = data.oMi[j + 1]
+            origins[j] = plane.to_plane(joint_pose.translation)
+            axis_world = joint_pose.rotation @ self.model.chain.axes[j]
+            senses[j] = np.sign(plane.normal @ axis_world)
+            axes[j] = plane.to_plane(axis_world)
+        dJ = np.zeros((2, n, n))
+        for j in range(body):
+            for k in range(j, body):
+                low, high = j, k
+                if kinds[low] == "revolute" and kinds[high] == "revolute":
+                    value = -senses[low] * senses[high] * (p - origins[high])
+                elif kinds[low] == "revolute":
+                    value = senses[low] * np.array([-axes[high][1], axes[high][0]])
+                else:
+                    continue
+                dJ[:, j, k] = value
+                dJ[:, k, j] = value
+        return dJ
+
+    @cached_property
+    def tip_jacobian_derivative(self) -> np.ndarray:
+        """∂J₁/∂q of the tip, (2, n, n); see :meth:`point_jacobian_derivative`."""
+        return self.point_jacobian_derivative(self.model.tip_frame_id)
+
     # --- manipulability ------------------------------------------------------------
 
     @cached_property
     def manipulability(self) -> float:
         """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²]."""
-        J = self.tip_jacobian
-        return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+        return float(np.prod(self._tip_singular_values[1]))
+
+    @cached_property
+    def _tip_singular_values(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        U, sigma, Vt = np.linalg.svd(self.tip_jacobian, full_matrices=False)
+        return U, sigma, Vt
+
+    @cached_property
+    def manipulability_gradient(self) -> np.ndarray:
+        r"""∂w/∂q [m²/rad], analytic (planar ∂J/∂q and the SVD of J₁).
+
+        .. math:: \frac{\partial w}{\partial q_k}
+            = \sum_i \Big(\prod_{l \ne i} \sigma_l\Big)
+              u_i^T \frac{\partial J_1}{\partial q_k} v_i
+
+        which equals w tr(J₁⁺ ∂J₁/∂q_k) where J₁ has full rank, and stays bounded at a
+        singularity (there w = σ₁σ₂ has a kink; this is the derivative of the branch
+        σ₂ ≥ 0).
+        """
+        U, sigma, Vt = self._tip_singular_values
+        dJ = self.tip_jacobian_derivative
+        gradient = np.zeros(self.model.dof)
+        for i in range(sigma.size):
+            others = float(np.prod(np.delete(sigma, i)))
+            gradient += others * np.einsum("a,akb,b->k", U[:, i], dJ.transpose(0, 2, 1), Vt[i])
+        return gradient
+
+    # --- distances ----------------------------------------------------------------
+
+    @cached_property
+    def distances(self) -> LinkObstacleDistances:
+        """Signed distance, witness points, normal and ∂d/∂q of every link–obstacle pair.
+
+        Computed once per state by the :class:`~toolkit.collision.CollisionScene`.
+
+        Raises:
+            InputError: When the configuration was made without a scene.
+        """
+        if self.scene is None:
+            raise InputError("this configuration has no collision scene (pass scene=...)")
+        return self.scene.compute(self.data, self.q)
 
     # --- dynamics ------------------------------------------------------------------
 

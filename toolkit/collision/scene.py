@@ -1,0 +1,199 @@
+r"""True signed distances between every link and every obstacle, with coal.
+
+A :class:`CollisionScene` holds a Pinocchio geometry model of the link capsules and the
+obstacle prisms and one collision pair per (link, obstacle). :meth:`CollisionScene.compute`
+evaluates every pair once for a :class:`~toolkit.kinematics.Configuration` and returns
+:class:`LinkObstacleDistances`.
+
+Gradient. coal returns witness points p₁ (on the link) and p₂ (on the obstacle) and the
+unit normal n from the link towards the obstacle, with p₂ − p₁ = d n, d < 0 when they
+overlap (the penetration depth). Since the obstacle is fixed and the witness points slide
+on the surfaces only to second order,
+
+.. math:: \frac{\partial d}{\partial q} = -n^T J_{p_1}(q)
+
+with J_{p₁} the Jacobian of the link point at p₁. This holds for separated and for
+overlapping pairs. Where d is not differentiable — a link face-parallel to an obstacle face
+(the witness point is not unique: d is the minimum over the link's points and has a kink),
+or d = 0 exactly (touching; n is then coal's choice) — the gradient is the one of the
+witness pair coal reports, which is one of the one-sided derivatives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
+from toolkit.errors import InputError
+from toolkit.model.planar_model import PlanarModel
+from toolkit.obstacles.shapes import Obstacle
+
+
+@dataclass(frozen=True)
+class LinkObstacleDistances:
+    """Every link–obstacle pair at one configuration; arrays indexed [link, obstacle].
+
+    Attributes:
+        distance: Signed distance d [m], negative when overlapping.
+        link_points: Witness points on the links, plane coordinates [m], (L, O, 2).
+        obstacle_points: Witness points on the obstacles, plane coordinates [m], (L, O, 2).
+        normals: Unit normals from link to obstacle, plane coordinates, (L, O, 2).
+        gradient: ∂d/∂q [m/rad], (L, O, n).
+        link_names: The links, in order.
+        obstacle_names: The obstacles, in order.
+    """
+
+    distance: np.ndarray
+    link_points: np.ndarray
+    obstacle_points: np.ndarray
+    normals: np.ndarray
+    gradient: np.ndarray
+    link_names: tuple[str, ...]
+    obstacle_names: tuple[str, ...]
+
+    @property
+    def collides(self) -> bool:
+        """Whether any link overlaps any obstacle (d < 0)."""
+        return bool(np.any(self.distance < 0.0))
+
+    def minimum_by_obstacle(self) -> np.ndarray:
+        """The smallest distance over the links, for each obstacle [m]."""
+        if self.distance.size == 0:
+            return np.zeros(0)
+        return self.distance.min(axis=0)
+
+    def report(self) -> list[dict[str, object]]:
+        """One record per pair: ``link``, ``obstacle``, ``distance`` [m], ``collides``."""
+        return [
+            {
+                "link": link,
+                "obstacle": obstacle,
+                "distance": float(self.distance[i, k]),
+                "collides": bool(self.distance[i, k] < 0.0),
+            }
+            for i, link in enumerate(self.link_names)
+            for k, obstacle in enumerate(self.obstacle_names)
+        ]
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+class CollisionScene:
+    """The link capsules and obstacle prisms of one arm, ready for distance queries.
+
+    Args:
+        model: The arm.
+        obstacles: Obstacles in plane coordinates; names must be unique.
+        link_radius: Radius of capsules built for links without cylinder geometry [m].
+    """
+
+    def __init__(
+        self,
+        model: PlanarModel,
+        obstacles: Sequence[Obstacle],
+        link_radius: float = DEFAULT_LINK_RADIUS,
+    ) -> None:
+        names = [o.name for o in obstacles]
+        if len(set(names)) != len(names):
+            raise InputError(f"obstacle names must be unique, got {names}")
+        self.model = model
+        self.obstacles = tuple(obstacles)
+        self.capsules: tuple[LinkCapsule, ...] = link_capsules(model, link_radius)
+        self.geometry_model = pin.GeometryModel()
+        plane = model.plane
+        link_ids = []
+        for capsule in self.capsules:
+            frame = model.link_frame_ids[capsule.joint_id - 1]
+            link_ids.append(
+                self.geometry_model.addGeometryObject(
+                    pin.GeometryObject(
+                        f"{capsule.link}_capsule",
+                        capsule.joint_id,
+                        frame,
+                        capsule.placement(),
+                        capsule.coal_shape(),
+                    )
+                )
+            )
+        frame_axes = np.column_stack([plane.basis, plane.normal])
+        obstacle_ids = []
+        for obstacle in self.obstacles:
+            shape, center, angle = obstacle.coal_shape()
+            c, s = np.cos(angle), np.sin(angle)
+            rotation = frame_axes @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            placement = pin.SE3(rotation, plane.to_world(center))
+            obstacle_ids.append(
+                self.geometry_model.addGeometryObject(
+                    pin.GeometryObject(f"obstacle_{obstacle.name}", 0, 0, placement, shape)
+                )
+            )
+        self._pairs = []
+        for i in link_ids:
+            for k in obstacle_ids:
+                self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
+                self._pairs.append((i, k))
+        self.geometry_data = pin.GeometryData(self.geometry_model)
+        for request in self.geometry_data.distanceRequests:
+            request.enable_signed_distance = True
+            request.enable_nearest_points = True
+
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        """Links with a capsule, root to tip."""
+        return tuple(c.link for c in self.capsules)
+
+    @property
+    def obstacle_names(self) -> tuple[str, ...]:
+        """Obstacle names, in order."""
+        return tuple(o.name for o in self.obstacles)
+
+    def compute(self, model_data: pin.Data, q: np.ndarray) -> LinkObstacleDistances:
+        """All pairs at the configuration whose forward kinematics ``model_data`` holds.
+
+        Args:
+            model_data: Pinocchio data after forward kinematics and joint Jacobians at q.
+            q: The configuration (used only for the array sizes).
+        """
+        model = self.model.model
+        plane = self.model.plane
+        n_links, n_obstacles, n = len(self.capsules), len(self.obstacles), q.size
+        distance = np.zeros((n_links, n_obstacles))
+        link_points = np.zeros((n_links, n_obstacles, 2))
+        obstacle_points = np.zeros((n_links, n_obstacles, 2))
+        normals = np.zeros((n_links, n_obstacles, 2))
+        gradient = np.zeros((n_links, n_obstacles, n))
+        if n_obstacles:
+            pin.updateGeometryPlacements(model, model_data, self.geometry_model, self.geometry_data)
+            pin.computeDistances(self.geometry_model, self.geometry_data)
+        results = self.geometry_data.distanceResults
+        for index, result in enumerate(results):
+            i, k = divmod(index, n_obstacles)
+            capsule = self.capsules[i]
+            p1 = np.array(result.getNearestPoint1())
+            p2 = np.array(result.getNearestPoint2())
+            normal = np.array(result.normal)
+            J6 = pin.getJointJacobian(
+                model, model_data, capsule.joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            )
+            offset = p1 - model_data.oMi[capsule.joint_id].translation
+            J_point = J6[:3] - _skew(offset) @ J6[3:]
+            distance[i, k] = float(result.min_distance)
+            link_points[i, k] = plane.to_plane(p1)
+            obstacle_points[i, k] = plane.to_plane(p2)
+            normals[i, k] = plane.to_plane(normal)
+            gradient[i, k] = -normal @ J_point
+        return LinkObstacleDistances(
+            distance=distance,
+            link_points=link_points,
+            obstacle_points=obstacle_points,
+            normals=normals,
+            gradient=gradient,
+            link_names=self.link_names,
+            obstacle_names=self.obstacle_names,
+        )

@@ -1,0 +1,206 @@
+"""Obstacles in the arm's plane: rectangles (the thesis's form), circles, convex polygons.
+
+Coordinates are plane coordinates (e1, e2) of the arm's :class:`~toolkit.model.plane.Plane`
+[m]. For the true distances every obstacle becomes a prism that is tall along the plane
+normal (:data:`PRISM_HEIGHT`), so that coal resolves any penetration in the plane: coal
+resolves it along the thinnest direction of the overlap.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import coal
+import numpy as np
+import numpy.typing as npt
+
+from toolkit.errors import InputError
+
+#: Height of every obstacle prism along the plane normal [m]; far taller than any
+#: in-plane size, so that penetration is always resolved in the plane.
+PRISM_HEIGHT = 50.0
+
+
+def _point(values: npt.ArrayLike, what: str) -> np.ndarray:
+    array = np.array(values, dtype=float).reshape(-1)
+    if array.shape != (2,) or not np.all(np.isfinite(array)):
+        raise InputError(
+            f"{what} must be two finite numbers (plane coordinates) [m], got {values!r}"
+        )
+    return array
+
+
+def _positive(value: float, what: str) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise InputError(f"{what} must be a positive finite length [m], got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Rectangle:
+    """A rectangle of length L (along its own first axis) and height H, centre (cx, cy).
+
+    The thesis's obstacle (Tables 5.2, 5.4, 5.5): centre of gravity and L × H, with
+    ``angle`` = 0. ``angle`` rotates it about its centre [rad].
+    """
+
+    center: np.ndarray
+    size: np.ndarray
+    angle: float = 0.0
+    name: str = "rect"
+    active: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _point(self.center, f"obstacle '{self.name}' center"))
+        size = _point(self.size, f"obstacle '{self.name}' size")
+        for value in size:
+            _positive(value, f"obstacle '{self.name}' size")
+        object.__setattr__(self, "size", size)
+        if not math.isfinite(self.angle):
+            raise InputError(f"obstacle '{self.name}' angle must be finite [rad]")
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """2×2 rotation from the rectangle's axes to the plane's."""
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        return np.array([[c, -s], [s, c]])
+
+    def vertices(self) -> np.ndarray:
+        """(4, 2) corners, counter-clockwise [m]."""
+        half = 0.5 * self.size
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * half
+        return corners @ self.rotation.T + self.center
+
+    def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
+        """The prism, its centre and its in-plane rotation angle [rad]."""
+        return (
+            coal.Box(float(self.size[0]), float(self.size[1]), PRISM_HEIGHT),
+            self.center,
+            self.angle,
+        )
+
+    def contains(self, point: npt.ArrayLike) -> bool:
+        """Whether a plane point lies inside (or on the boundary)."""
+        local = self.rotation.T @ (np.asarray(point, dtype=float) - self.center)
+        return bool(np.all(np.abs(local) <= 0.5 * self.size))
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A disc of ``radius`` about ``center`` [m]."""
+
+    center: np.ndarray
+    radius: float
+    name: str = "circle"
+    active: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _point(self.center, f"obstacle '{self.name}' center"))
+        object.__setattr__(self, "radius", _positive(self.radius, f"obstacle '{self.name}' radius"))
+
+    def vertices(self, count: int = 64) -> np.ndarray:
+        """(count, 2) points on the boundary, for drawing [m]."""
+        t = np.linspace(0.0, 2.0 * math.pi, count, endpoint=False)
+        return self.center + self.radius * np.column_stack([np.cos(t), np.sin(t)])
+
+    def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
+        """The cylinder along the normal, its centre and angle 0."""
+        return coal.Cylinder(self.radius, PRISM_HEIGHT), self.center, 0.0
+
+    def contains(self, point: npt.ArrayLike) -> bool:
+        """Whether a plane point lies inside (or on the boundary)."""
+        return float(np.linalg.norm(np.asarray(point, dtype=float) - self.center)) <= self.radius
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """A convex polygon given by its vertices in order (either sense) [m]."""
+
+    vertices_: np.ndarray = field(repr=False)
+    name: str = "polygon"
+    active: bool = True
+
+    def __post_init__(self) -> None:
+        points = np.array(self.vertices_, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 3:
+            raise InputError(f"obstacle '{self.name}': a polygon needs at least 3 (x, y) vertices")
+        if not np.all(np.isfinite(points)):
+            raise InputError(f"obstacle '{self.name}': vertices must be finite")
+        edges = np.roll(points, -1, axis=0) - points
+        turns = (
+            edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1]
+            - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
+        )
+        area = 0.5 * float(
+            np.sum(
+                points[:, 0] * np.roll(points[:, 1], -1) - np.roll(points[:, 0], -1) * points[:, 1]
+            )
+        )
+        scale = float(np.max(np.abs(points - points.mean(axis=0)))) ** 2
+        if abs(area) <= 1e-12 * max(scale, 1e-300):
+            raise InputError(f"obstacle '{self.name}': the polygon has no area")
+        sense = math.copysign(1.0, area)
+        if np.any(turns * sense < -1e-12 * scale):
+            raise InputError(f"obstacle '{self.name}': the polygon is not convex")
+        if sense < 0:
+            points = points[::-1].copy()
+        object.__setattr__(self, "vertices_", points)
+
+    @property
+    def center(self) -> np.ndarray:
+        """Mean of the vertices [m]."""
+        return self.vertices_.mean(axis=0)
+
+    def vertices(self) -> np.ndarray:
+        """(k, 2) vertices, counter-clockwise [m]."""
+        return self.vertices_.copy()
+
+    def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
+        """The convex prism (vertices relative to the centre), its centre and angle 0."""
+        local = self.vertices_ - self.center
+        h = 0.5 * PRISM_HEIGHT
+        points = np.vstack(
+            [
+                np.column_stack([local, np.full(len(local), -h)]),
+                np.column_stack([local, np.full(len(local), h)]),
+            ]
+        )
+        cloud = coal.StdVec_Vec3s()
+        for row in points:
+            cloud.append(row)
+        return coal.Convex.convexHull(cloud, False, None), self.center, 0.0
+
+    def contains(self, point: npt.ArrayLike) -> bool:
+        """Whether a plane point lies inside (or on the boundary)."""
+        p = np.asarray(point, dtype=float)
+        edges = np.roll(self.vertices_, -1, axis=0) - self.vertices_
+        rel = p - self.vertices_
+        return bool(np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= -1e-12))
+
+
+Obstacle = Rectangle | Circle | Polygon
+
+
+def rectangle(
+    center: npt.ArrayLike,
+    size: npt.ArrayLike,
+    angle: float = 0.0,
+    name: str = "rect",
+    active: bool = True,
+) -> Rectangle:
+    """A rectangle obstacle (centre, L × H [m], rotation [rad])."""
+    return Rectangle(np.asarray(center, float), np.asarray(size, float), float(angle), name, active)
+
+
+def circle(
+    center: npt.ArrayLike, radius: float, name: str = "circle", active: bool = True
+) -> Circle:
+    """A disc obstacle (centre, radius [m])."""
+    return Circle(np.asarray(center, float), float(radius), name, active)
+
+
+def polygon(vertices: npt.ArrayLike, name: str = "polygon", active: bool = True) -> Polygon:
+    """A convex polygon obstacle (vertices [m])."""
+    return Polygon(np.asarray(vertices, float), name, active)

@@ -1,0 +1,88 @@
+r"""Clearance potential on the true signed distance of whole links (FIRAS-style).
+
+.. math::
+    P_c = \sum_{i,o:\ d_{io} < d_0} \tfrac12 \eta \Big(\frac1{d_{io}} - \frac1{d_0}\Big)^2,
+    \qquad \frac{\partial P_c}{\partial q} = -\sum \eta \Big(\frac1{d} - \frac1{d_0}\Big)
+    \frac{1}{d^2} \frac{\partial d}{\partial q}
+
+d_io is coal's signed distance between link i's capsule and active obstacle o (the whole
+link, not its midpoint) and ∂d/∂q comes from the witness point and normal (see
+:mod:`toolkit.collision.scene`). The potential and its gradient vanish (with zero slope)
+beyond the influence distance d₀ and grow without bound as d → 0; d ≤ 0 (touching or
+overlapping) is outside the domain and is reported as a violation.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from toolkit.errors import InputError
+from toolkit.potentials.base import Violation, require_domain
+
+if TYPE_CHECKING:
+    from toolkit.kinematics.configuration import Configuration
+
+
+class ClearancePotential:
+    """FIRAS barrier on the true link–obstacle distances, summed over the active pairs.
+
+    Args:
+        gain: η [J m²].
+        influence: d₀, the distance beyond which an obstacle exerts nothing [m].
+    """
+
+    name = "clearance"
+    variable: Literal["q", "qd"] = "q"
+
+    def __init__(self, gain: float, influence: float = 0.15) -> None:
+        if not np.isfinite(gain) or gain < 0.0:
+            raise InputError(f"the clearance gain must be finite and >= 0, got {gain!r}")
+        if not (np.isfinite(influence) and influence > 0.0):
+            raise InputError(f"the influence distance d0 must be positive [m], got {influence!r}")
+        self.gain = float(gain)
+        self.influence = float(influence)
+
+    @staticmethod
+    def _active(state: Configuration) -> np.ndarray:
+        if state.scene is None:
+            raise InputError("the clearance potential needs a configuration with a collision scene")
+        return np.array([o.active for o in state.scene.obstacles], dtype=bool)
+
+    def violations(self, state: Configuration) -> tuple[Violation, ...]:
+        """Active pairs with d <= 0 (touching or overlapping)."""
+        active = self._active(state)
+        distances = state.distances
+        return tuple(
+            Violation(
+                self.name,
+                f"link '{distances.link_names[i]}' and obstacle '{distances.obstacle_names[k]}'",
+                float(distances.distance[i, k]),
+                0.0,
+            )
+            for i in range(distances.distance.shape[0])
+            for k in range(distances.distance.shape[1])
+            if active[k] and distances.distance[i, k] <= 0.0
+        )
+
+    def _near(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        active = self._active(state)
+        distances = state.distances
+        d = distances.distance[:, active]
+        gradient = distances.gradient[:, active]
+        near = d < self.influence
+        return d[near], gradient[near]
+
+    def value(self, state: Configuration) -> float:
+        """P_c [J]."""
+        require_domain(self, state)
+        d, _ = self._near(state)
+        return 0.5 * self.gain * float(np.sum((1.0 / d - 1.0 / self.influence) ** 2))
+
+    def gradient(self, state: Configuration) -> np.ndarray:
+        """∂P_c/∂q [J/rad]."""
+        require_domain(self, state)
+        d, dd_dq = self._near(state)
+        weights = -self.gain * (1.0 / d - 1.0 / self.influence) / d**2
+        return weights @ dd_dq if d.size else np.zeros(state.model.dof)

@@ -1,0 +1,44 @@
+r"""Dissipation function D, eq. (5.14) of the thesis.
+
+.. math:: D = \tfrac12 k_D \sum_{i=1}^{n} \dot\theta_i^2
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from toolkit.errors import InputError
+from toolkit.potentials.base import Violation
+
+if TYPE_CHECKING:
+    from toolkit.kinematics.configuration import Configuration
+
+
+class Dissipation:
+    """D of eq. (5.14); its gradient is taken with respect to q̇ (``variable = "qd"``).
+
+    Args:
+        gain: k_D [J s/rad², in the thesis kg m²/min].
+    """
+
+    name = "dissipation"
+    variable: Literal["q", "qd"] = "qd"
+
+    def __init__(self, gain: float) -> None:
+        if not np.isfinite(gain) or gain < 0.0:
+            raise InputError(f"k_D must be a finite gain >= 0, got {gain!r}")
+        self.gain = float(gain)
+
+    def violations(self, state: Configuration) -> tuple[Violation, ...]:
+        """None: D is defined everywhere."""
+        return ()
+
+    def value(self, state: Configuration) -> float:
+        """D [W]."""
+        return 0.5 * self.gain * float(state.qd @ state.qd)
+
+    def gradient(self, state: Configuration) -> np.ndarray:
+        """∂D/∂q̇ = k_D q̇ [N m]."""
+        return self.gain * np.array(state.qd)

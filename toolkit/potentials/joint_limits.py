@@ -1,0 +1,73 @@
+r"""Joint-limit potential P_J, eq. (5.13) of the thesis.
+
+.. math:: P_J = k_J \sum_{i=1}^{n} \left(\theta_{i,\max}^2 - \theta_i^2\right)^{-1}
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from toolkit.errors import InputError
+from toolkit.potentials.base import Violation, require_domain
+
+if TYPE_CHECKING:
+    from toolkit.kinematics.configuration import Configuration
+    from toolkit.model.planar_model import PlanarModel
+
+
+def symmetric_limits(model: PlanarModel) -> np.ndarray:
+    """θ_max per joint: the model's limits made symmetric (the tighter side) [rad].
+
+    Unbounded joints get +inf (no term in P_J).
+    """
+    return np.minimum(np.abs(model.lower), np.abs(model.upper))
+
+
+class JointLimitPotential:
+    """P_J of eq. (5.13): a barrier that grows without bound as |θ_i| → θ_i,max.
+
+    Args:
+        q_max: θ_max per joint [rad], positive; +inf for no limit.
+        gain: k_J [J rad², in the thesis kg m²/min²].
+    """
+
+    name = "joint_limits"
+    variable: Literal["q", "qd"] = "q"
+
+    def __init__(self, q_max: npt.ArrayLike, gain: float) -> None:
+        limits = np.array(q_max, dtype=float).reshape(-1)
+        if np.any(~(limits > 0.0)):
+            raise InputError(f"joint limits θ_max must be positive [rad], got {limits.tolist()}")
+        if not np.isfinite(gain) or gain < 0.0:
+            raise InputError(f"k_J must be a finite gain >= 0, got {gain!r}")
+        self.q_max = limits
+        self.gain = float(gain)
+
+    def violations(self, state: Configuration) -> tuple[Violation, ...]:
+        """Joints with |θ_i| >= θ_i,max."""
+        q = state.q
+        return tuple(
+            Violation(self.name, f"joint '{state.model.joint_names[i]}'", abs(q[i]), self.q_max[i])
+            for i in range(q.size)
+            if abs(q[i]) >= self.q_max[i]
+        )
+
+    def value(self, state: Configuration) -> float:
+        """P_J [J]."""
+        require_domain(self, state)
+        finite = np.isfinite(self.q_max)
+        gap = self.q_max[finite] ** 2 - state.q[finite] ** 2
+        return self.gain * float(np.sum(1.0 / gap))
+
+    def gradient(self, state: Configuration) -> np.ndarray:
+        """∂P_J/∂θ_i = 2 k_J θ_i (θ_max² − θ_i²)⁻² [J/rad]."""
+        require_domain(self, state)
+        q = state.q
+        gradient = np.zeros(q.size)
+        finite = np.isfinite(self.q_max)
+        gap = self.q_max[finite] ** 2 - q[finite] ** 2
+        gradient[finite] = 2.0 * self.gain * q[finite] / gap**2
+        return gradient

@@ -1,0 +1,44 @@
+r"""Manipulability potential p = −w, eq. (5.16) of the thesis.
+
+.. math:: p(\theta) = -k\,\sqrt{\det J_1 J_1^T}
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from toolkit.errors import InputError
+from toolkit.potentials.base import Violation
+
+if TYPE_CHECKING:
+    from toolkit.kinematics.configuration import Configuration
+
+
+class ManipulabilityPotential:
+    """p = −k w (eq. 5.16): minimising it drives the arm away from singular postures.
+
+    Args:
+        gain: k [dimensionless scale; 1 is the thesis's p].
+    """
+
+    name = "manipulability"
+    variable: Literal["q", "qd"] = "q"
+
+    def __init__(self, gain: float = 1.0) -> None:
+        if not np.isfinite(gain) or gain < 0.0:
+            raise InputError(f"the manipulability gain must be finite and >= 0, got {gain!r}")
+        self.gain = float(gain)
+
+    def violations(self, state: Configuration) -> tuple[Violation, ...]:
+        """None: w is defined everywhere (it is 0 at singular postures)."""
+        return ()
+
+    def value(self, state: Configuration) -> float:
+        """P = −k w [m²]."""
+        return -self.gain * state.manipulability
+
+    def gradient(self, state: Configuration) -> np.ndarray:
+        """∂p/∂θ = −k ∂w/∂θ [m²/rad], analytic (see ``Configuration.manipulability_gradient``)."""
+        return -self.gain * state.manipulability_gradient
