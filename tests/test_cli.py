@@ -178,3 +178,34 @@ def test_any_file_fails_fast_with_one_line(name: str, tmp_path: Path) -> None:
     assert result.returncode == 2, result.stderr
     assert result.stderr.count("\n") == 1 and result.stderr.startswith("error:"), result.stderr
     assert result.stdout == ""
+
+
+def test_inspect_with_obstacles(capsys: pytest.CaptureFixture[str]) -> None:
+    obstacles = [
+        "--obstacle",
+        "rect:0.3,0.7,0.2,0.2",
+        "--obstacle",
+        "rect:1.0,0.4,0.4,0.8",
+        "--obstacle",
+        "rect:1.5,0.5,0.2,0.4",
+    ]
+    code, out, _ = run(
+        capsys, "inspect", "arm3", "--q", "13.7,2.1,-108.8", "--deg", *obstacles, "--json"
+    )
+    assert code == 0
+    data = json.loads(out)
+    assert len(data["distances"]) == 9
+    assert set(data["distances"][0]) == {"link", "obstacle", "distance", "collides"}
+    through = next(p for p in data["distances"] if p["link"] == "link1" and p["obstacle"] == "O2")
+    assert through["collides"] and through["distance"] < -0.25
+    assert data["collides"] is True
+    code, out, _ = run(capsys, "inspect", "arm3", "--q", "50,20,-110", "--deg", *obstacles)
+    assert code == 0 and "collides   no" in out and "signed distances" in out
+
+
+@pytest.mark.parametrize(
+    "spec", ["rect:1,2", "circle:0,0,-1", "hexagon:1,2,3", "polygon:0,0,1,0,2,0", "rect:a,b,c,d"]
+)
+def test_bad_obstacle_spec(spec: str, capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run(capsys, "inspect", "arm3", "--obstacle", spec)
+    assert code == 2 and err.count("\n") == 1 and err.startswith("error: ")

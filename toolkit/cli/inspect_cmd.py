@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Sequence
 
 import numpy as np
 
 from toolkit.cli.arguments import finite_or_none, load_model, number_list
+from toolkit.collision.scene import CollisionScene
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
+from toolkit.obstacles import Obstacle, parse_obstacles
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -24,6 +27,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--q", help="joint positions a,b,... (default zero)")
     parser.add_argument("--qd", help="joint velocities a,b,... (default zero)")
+    parser.add_argument(
+        "--obstacle",
+        action="append",
+        default=[],
+        help="rect:cx,cy,L,H[,angle] | circle:cx,cy,r | polygon:x1,y1,...; repeatable",
+    )
     parser.add_argument("--deg", action="store_true", help="angles in degrees (in and out)")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(run=run)
@@ -35,9 +44,16 @@ def _angle_scale(model: PlanarModel, degrees: bool) -> np.ndarray:
     return np.where(revolute & degrees, 180.0 / np.pi, 1.0)
 
 
-def report(model: PlanarModel, q: np.ndarray, qd: np.ndarray, degrees: bool) -> dict:
-    """The JSON-ready description of ``model`` at (q, q̇)."""
-    state = Configuration(model, q, qd)
+def report(
+    model: PlanarModel,
+    q: np.ndarray,
+    qd: np.ndarray,
+    degrees: bool,
+    obstacles: Sequence[Obstacle] = (),
+) -> dict:
+    """The JSON-ready description of ``model`` at (q, q̇), with distances to ``obstacles``."""
+    scene = CollisionScene(model, obstacles) if obstacles else None
+    state = Configuration(model, q, qd, scene=scene)
     scale = _angle_scale(model, degrees)
     joints = []
     for i, name in enumerate(model.joint_names):
@@ -52,7 +68,7 @@ def report(model: PlanarModel, q: np.ndarray, qd: np.ndarray, degrees: bool) -> 
                 "upper": finite_or_none(model.upper[i] * scale[i]),
             }
         )
-    return {
+    data = {
         "name": model.name,
         "source": model.source,
         "dof": model.dof,
@@ -73,6 +89,10 @@ def report(model: PlanarModel, q: np.ndarray, qd: np.ndarray, degrees: bool) -> 
             "visual": model.visual_model is not None,
         },
     }
+    if scene is not None:
+        data["distances"] = state.distances.report()
+        data["collides"] = state.distances.collides
+    return data
 
 
 def _matrix(rows: list[list[float]], indent: str = "    ") -> str:
@@ -111,6 +131,14 @@ def format_report(data: dict) -> str:
         _matrix(data["jacobian"]),
         f"manipulability w = sqrt(det(J Jᵀ)) = {data['manipulability']:.6g} m²",
     ]
+    if "distances" in data:
+        lines.append("signed distances (true geometry, whole links) [m]")
+        for pair in data["distances"]:
+            mark = "  COLLIDES" if pair["collides"] else ""
+            lines.append(
+                f"    {pair['link']:<15} {pair['obstacle']:<10} {pair['distance']:>10.6f}{mark}"
+            )
+        lines.append(f"collides   {'yes' if data['collides'] else 'no'}")
     return "\n".join(lines)
 
 
@@ -126,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
         raw_qd = number_list(args.qd, "--qd", model.dof)
         q = np.where(revolute, q, raw_q)
         qd = np.where(revolute, qd, raw_qd)
-    data = report(model, q, qd, args.deg)
+    obstacles = parse_obstacles(args.obstacle, args.deg)
+    data = report(model, q, qd, args.deg, obstacles)
     print(json.dumps(data, indent=2) if args.json else format_report(data))
     return 0

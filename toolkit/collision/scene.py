@@ -13,10 +13,11 @@ on the surfaces only to second order,
 .. math:: \frac{\partial d}{\partial q} = -n^T J_{p_1}(q)
 
 with J_{p₁} the Jacobian of the link point at p₁. This holds for separated and for
-overlapping pairs. Where d is not differentiable — a link face-parallel to an obstacle face
-(the witness point is not unique: d is the minimum over the link's points and has a kink),
-or d = 0 exactly (touching; n is then coal's choice) — the gradient is the one of the
-witness pair coal reports, which is one of the one-sided derivatives.
+overlapping pairs. Where d is not differentiable — a link face-parallel to an obstacle face,
+where the nearest points form a segment and d, the minimum over the link's points, has a
+kink in q — the gradient is the one of the witness point coal picks on that segment: a
+convex combination of the one-sided derivatives, so it lies between them (a subgradient
+of the kink). At d = 0 exactly (touching) n is coal's choice of contact normal.
 """
 
 from __future__ import annotations
@@ -28,9 +29,20 @@ import numpy as np
 import pinocchio as pin
 
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
-from toolkit.errors import InputError
+from toolkit.errors import InputError, ToolkitError
 from toolkit.model.planar_model import PlanarModel
 from toolkit.obstacles.shapes import Obstacle
+
+#: Convergence tolerance of coal's GJK (separated pairs) [m].
+GJK_TOLERANCE = 1e-12
+#: Convergence tolerance of coal's EPA (overlapping pairs) [m].
+EPA_TOLERANCE = 1e-8
+#: Largest out-of-plane component of a normal that is still in the plane.
+_IN_PLANE = 1e-3
+
+
+class DistanceError(ToolkitError):
+    """coal returned a distance that is not in the plane (a failed penetration query)."""
 
 
 @dataclass(frozen=True)
@@ -141,7 +153,12 @@ class CollisionScene:
         self.geometry_data = pin.GeometryData(self.geometry_model)
         for request in self.geometry_data.distanceRequests:
             request.enable_signed_distance = True
-            request.enable_nearest_points = True
+            # coal's default (1e-6) leaves errors of that order in d, which finite
+            # differences and a smooth barrier both see; 1e-12 costs a few GJK iterations.
+            request.gjk_tolerance = GJK_TOLERANCE
+            # EPA (penetration) cannot converge that far on curved shapes (a cylinder):
+            # it then falls back to a wrong depth along the prism's height.
+            request.epa_tolerance = EPA_TOLERANCE
 
     @property
     def link_names(self) -> tuple[str, ...]:
@@ -183,6 +200,13 @@ class CollisionScene:
             )
             offset = p1 - model_data.oMi[capsule.joint_id].translation
             J_point = J6[:3] - _skew(offset) @ J6[3:]
+            if abs(float(plane.normal @ normal)) > _IN_PLANE:
+                raise DistanceError(
+                    f"coal resolved link '{capsule.link}' and obstacle "
+                    f"'{self.obstacles[k].name}' along the plane normal (normal "
+                    f"{np.round(normal, 6).tolist()}, d = {result.min_distance:.6g} m); "
+                    "the distance is not an in-plane one"
+                )
             distance[i, k] = float(result.min_distance)
             link_points[i, k] = plane.to_plane(p1)
             obstacle_points[i, k] = plane.to_plane(p2)

@@ -268,8 +268,10 @@ class Configuration:
               u_i^T \frac{\partial J_1}{\partial q_k} v_i
 
         which equals w tr(J₁⁺ ∂J₁/∂q_k) where J₁ has full rank, and stays bounded at a
-        singularity (there w = σ₁σ₂ has a kink; this is the derivative of the branch
-        σ₂ ≥ 0).
+        singularity. There w = σ₁σ₂ is not differentiable (σ₂ ≥ 0 has a kink, and for
+        n > 2 its singular vector v₂ is any unit vector of a null space of dimension
+        n − 1); the formula then gives the derivative along the v₂ numpy returns, a
+        bounded direction along which w rises at least at the rate |∂w/∂q|.
         """
         U, sigma, Vt = self._tip_singular_values
         dJ = self.tip_jacobian_derivative

@@ -10,6 +10,7 @@ from toolkit.obstacles.shapes import (
     polygon,
     rectangle,
 )
+from toolkit.obstacles.spec import parse_obstacle, parse_obstacles
 
 __all__ = [
     "PRISM_HEIGHT",
@@ -18,6 +19,8 @@ __all__ = [
     "Polygon",
     "Rectangle",
     "circle",
+    "parse_obstacle",
+    "parse_obstacles",
     "polygon",
     "rectangle",
 ]

@@ -106,8 +106,13 @@ class Circle:
         return self.center + self.radius * np.column_stack([np.cos(t), np.sin(t)])
 
     def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
-        """The cylinder along the normal, its centre and angle 0."""
-        return coal.Cylinder(self.radius, PRISM_HEIGHT), self.center, 0.0
+        """A capsule along the normal (its cross-section in the plane is the disc).
+
+        coal computes capsule–capsule distances in closed form, penetration included,
+        where a cylinder would go through GJK/EPA, whose penetration depth on curved
+        shapes is unreliable at tight tolerances.
+        """
+        return coal.Capsule(self.radius, PRISM_HEIGHT), self.center, 0.0
 
     def contains(self, point: npt.ArrayLike) -> bool:
         """Whether a plane point lies inside (or on the boundary)."""

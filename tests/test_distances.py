@@ -1,0 +1,190 @@
+"""True link–obstacle distances with coal: values, signs, and ∂d/∂q against finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import toolkit
+from toolkit.collision import CollisionScene, link_capsules
+from toolkit.errors import InputError
+from toolkit.obstacles import circle, polygon, rectangle
+
+from .finite_differences import assert_jacobian, numerical_jacobian
+from .pendulum import write_pendulum
+
+TABLE_5_2 = [
+    rectangle((0.3, 0.7), (0.2, 0.2), name="O1"),
+    rectangle((1.0, 0.4), (0.4, 0.8), name="O2"),
+    rectangle((1.5, 0.5), (0.2, 0.4), name="O3"),
+]
+MIXED = [
+    *TABLE_5_2,
+    rectangle((0.2, -0.8), (0.5, 0.3), angle=0.6, name="tilted"),
+    circle((-0.9, 0.4), 0.25, name="disc"),
+    polygon([(1.8, -0.6), (2.4, -0.4), (2.0, 0.1)], name="triangle"),
+]
+
+
+def _distances(model, scene, q):
+    return toolkit.Configuration(model, q, scene=scene).distances
+
+
+def test_capsules_come_from_the_urdf_cylinders() -> None:
+    model = toolkit.load_preset("arm3")
+    capsules = link_capsules(model)
+    assert all(c.from_urdf for c in capsules)
+    assert [c.radius for c in capsules] == [0.02] * 3
+    assert np.allclose([c.length for c in capsules], [1.3, 0.9, 0.7])
+
+
+def test_distance_of_a_known_configuration() -> None:
+    """Stretched along x, link 1 passes under O2 at y = 0: the gap is the radius."""
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, [rectangle((1.0, 0.5), (0.4, 0.8), name="above")])
+    d = _distances(model, scene, np.zeros(3))
+    # O2 shifted up: bottom face at y = 0.1; capsules of radius 0.02 at y = 0.
+    assert d.distance[0, 0] == pytest.approx(0.08, abs=1e-9)
+    assert d.distance[1, 0] == pytest.approx(np.hypot(0.1, 0.1) - 0.02, abs=1e-9)  # corner
+    assert np.allclose(d.normals[0, 0], (0.0, 1.0), atol=1e-9)
+    assert not d.collides
+    scene = CollisionScene(model, [rectangle((1.0, 0.05), (0.4, 0.2), name="across")])
+    d = _distances(model, scene, np.zeros(3))
+    # The rectangle spans y in [-0.05, 0.15]: the link is inside; depth = 0.05 + 0.02.
+    assert d.distance[0, 0] == pytest.approx(-0.07, abs=1e-9)
+    assert d.collides
+    assert d.report()[0] == {
+        "link": "link1",
+        "obstacle": "across",
+        "distance": pytest.approx(-0.07),
+        "collides": True,
+    }
+
+
+def test_distances_are_computed_once_per_state() -> None:
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, TABLE_5_2)
+    state = toolkit.Configuration(model, toolkit.preset("arm3").q0, scene=scene)
+    assert state.distances is state.distances
+    state.update(np.zeros(3))
+    assert state.distances.distance.shape == (3, 3)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_gradient_matches_finite_differences(seed: int) -> None:
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, MIXED)
+    rng = np.random.default_rng(seed)
+    q = model.random_configuration(rng)
+    d = _distances(model, scene, q)
+    for i in range(3):
+        for k in range(len(MIXED)):
+            assert_jacobian(
+                lambda x, i=i, k=k: _distances(model, scene, x).distance[i, k],
+                d.gradient[i, k][None, :],
+                q,
+                tolerance=1e-5,
+            )
+
+
+def test_gradient_of_overlapping_pairs() -> None:
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, TABLE_5_2)
+    q = np.radians([13.7, 2.1, -108.8])  # link 1 runs through O2
+    d = _distances(model, scene, q)
+    assert d.distance[0, 1] < -0.2
+    assert_jacobian(
+        lambda x: _distances(model, scene, x).distance[0, 1], d.gradient[0, 1][None, :], q, 1e-5
+    )
+
+
+def test_gradient_with_the_witness_point_at_the_link_end() -> None:
+    """Link 3 points straight at a disc: the witness point is its end cap."""
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, [circle((3.3, 0.0), 0.2, name="ahead")])
+    q = np.array([0.0, 0.0, 0.0])
+    d = _distances(model, scene, q)
+    assert np.allclose(d.link_points[2, 0], (2.9 + 0.02, 0.0), atol=1e-6)
+    q = np.array([0.01, -0.02, 0.015])
+    d = _distances(model, scene, q)
+    assert_jacobian(
+        lambda x: _distances(model, scene, x).distance[2, 0], d.gradient[2, 0][None, :], q, 1e-5
+    )
+
+
+def test_face_parallel_link_gives_a_one_sided_derivative() -> None:
+    """A link parallel to a face: d is the minimum over the link's points (a kink in q)."""
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, [rectangle((0.65, 0.3), (0.6, 0.2), name="shelf")])
+    q = np.zeros(3)  # link 1 lies along x under the shelf, parallel to its bottom face
+    d = _distances(model, scene, q)
+    assert d.distance[0, 0] == pytest.approx(0.2 - 0.02, abs=1e-9)
+    h = 1e-6
+    forward = (_distances(model, scene, q + np.array([h, 0, 0])).distance[0, 0] - d.distance[0, 0]) / h
+    backward = (d.distance[0, 0] - _distances(model, scene, q - np.array([h, 0, 0])).distance[0, 0]) / h
+    # Raising the link brings its far end closer (slope −0.95), lowering it brings the near
+    # corner closer (slope −0.35): a kink. coal's witness lies on the parallel segment, so
+    # its gradient lies between the one-sided derivatives.
+    assert forward == pytest.approx(-0.95, abs=1e-4)
+    assert backward == pytest.approx(-0.35, abs=1e-4)
+    assert backward - 1e-6 >= d.gradient[0, 0, 0] >= forward + 1e-6
+
+
+def test_distances_in_a_plane_normal_to_x(tmp_path) -> None:
+    model = toolkit.load(write_pendulum(tmp_path), package_dirs=[tmp_path])
+    capsules = link_capsules(model, radius=0.03)
+    assert not any(c.from_urdf for c in capsules)  # meshes: capsules on the segments
+    scene = CollisionScene(model, [circle((0.6, 1.2), 0.1, name="peg")], link_radius=0.03)
+    q = np.array([0.4, -0.3])
+    d = _distances(model, scene, q)
+    assert_jacobian(lambda x: _distances(model, scene, x).distance[:, 0], d.gradient[:, 0], q, 1e-5)
+
+
+def test_scene_checks() -> None:
+    model = toolkit.load_preset("arm3")
+    with pytest.raises(InputError, match="unique"):
+        CollisionScene(model, [circle((0, 0), 1.0, name="a"), circle((1, 0), 1.0, name="a")])
+    other = toolkit.load_preset("arm4")
+    with pytest.raises(InputError, match="another model"):
+        toolkit.Configuration(other, np.zeros(4), scene=CollisionScene(model, []))
+    with pytest.raises(InputError, match="no collision scene"):
+        _ = toolkit.Configuration(model, np.zeros(3)).distances
+
+
+def test_no_obstacles_gives_empty_arrays() -> None:
+    model = toolkit.load_preset("arm4")
+    d = _distances(model, CollisionScene(model, []), np.zeros(4))
+    assert d.distance.shape == (4, 0) and not d.collides
+    _ = numerical_jacobian  # the helper module is shared by every gradient test
+
+
+def test_deep_penetration_of_curved_and_polygonal_obstacles() -> None:
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(
+        model,
+        [circle((1.0, 2.0), 3.0, name="big"), polygon([(0, -1), (3, -1), (1.5, 1)], name="tri")],
+    )
+    d = _distances(model, scene, np.zeros(3))
+    # link 2 spans x in [1.3, 2.2] on y = 0: 3 - |(1, 2) - (1.3, 0)| deep, plus the radius.
+    assert d.distance[1, 0] == pytest.approx(-(3.0 - np.hypot(0.3, 2.0) + 0.02), abs=1e-6)
+    # link 1's end (1.3, 0) is 0.44 m inside the triangle's left edge.
+    assert d.distance[0, 1] == pytest.approx(-0.46, abs=1e-9)
+
+
+def test_an_out_of_plane_answer_from_coal_is_an_error() -> None:
+    """coal's EPA on a cylinder at a tight tolerance gives up along the prism's height;
+    such an answer is caught, never passed on as a distance."""
+    import coal
+    import pinocchio as pin
+
+    from toolkit.collision import DistanceError
+
+    model = toolkit.load_preset("arm3")
+    scene = CollisionScene(model, [circle((1.0, 2.0), 3.0, name="big")])
+    scene.geometry_model.geometryObjects[3].geometry = coal.Cylinder(3.0, 50.0)
+    scene.geometry_data = pin.GeometryData(scene.geometry_model)
+    for request in scene.geometry_data.distanceRequests:
+        request.enable_signed_distance = True
+        request.epa_tolerance = 1e-12
+    with pytest.raises(DistanceError, match="along the plane normal"):
+        _distances(model, scene, np.zeros(3))
