@@ -120,8 +120,12 @@ def test_face_parallel_link_gives_a_one_sided_derivative() -> None:
     d = _distances(model, scene, q)
     assert d.distance[0, 0] == pytest.approx(0.2 - 0.02, abs=1e-9)
     h = 1e-6
-    forward = (_distances(model, scene, q + np.array([h, 0, 0])).distance[0, 0] - d.distance[0, 0]) / h
-    backward = (d.distance[0, 0] - _distances(model, scene, q - np.array([h, 0, 0])).distance[0, 0]) / h
+    forward = (
+        _distances(model, scene, q + np.array([h, 0, 0])).distance[0, 0] - d.distance[0, 0]
+    ) / h
+    backward = (
+        d.distance[0, 0] - _distances(model, scene, q - np.array([h, 0, 0])).distance[0, 0]
+    ) / h
     # Raising the link brings its far end closer (slope −0.95), lowering it brings the near
     # corner closer (slope −0.35): a kink. coal's witness lies on the parallel segment, so
     # its gradient lies between the one-sided derivatives.
