@@ -30,6 +30,7 @@ import pinocchio as pin
 
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
 from toolkit.errors import InputError, ToolkitError
+from toolkit.kinematics.spatial import cross
 from toolkit.model.planar_model import PlanarModel
 from toolkit.obstacles.shapes import Obstacle
 
@@ -90,10 +91,6 @@ class LinkObstacleDistances:
             for i, link in enumerate(self.link_names)
             for k, obstacle in enumerate(self.obstacle_names)
         ]
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 class CollisionScene:
@@ -181,37 +178,41 @@ class CollisionScene:
         plane = self.model.plane
         n_links, n_obstacles, n = len(self.capsules), len(self.obstacles), q.size
         distance = np.zeros((n_links, n_obstacles))
-        link_points = np.zeros((n_links, n_obstacles, 2))
-        obstacle_points = np.zeros((n_links, n_obstacles, 2))
-        normals = np.zeros((n_links, n_obstacles, 2))
-        gradient = np.zeros((n_links, n_obstacles, n))
+        p1 = np.zeros((n_links, n_obstacles, 3))
+        p2 = np.zeros((n_links, n_obstacles, 3))
+        normal = np.zeros((n_links, n_obstacles, 3))
         if n_obstacles:
             pin.updateGeometryPlacements(model, model_data, self.geometry_model, self.geometry_data)
             pin.computeDistances(self.geometry_model, self.geometry_data)
-        results = self.geometry_data.distanceResults
-        for index, result in enumerate(results):
-            i, k = divmod(index, n_obstacles)
-            capsule = self.capsules[i]
-            p1 = np.array(result.getNearestPoint1())
-            p2 = np.array(result.getNearestPoint2())
-            normal = np.array(result.normal)
+            for index, result in enumerate(self.geometry_data.distanceResults):
+                i, k = divmod(index, n_obstacles)
+                distance[i, k] = result.min_distance
+                p1[i, k] = result.getNearestPoint1()
+                p2[i, k] = result.getNearestPoint2()
+                normal[i, k] = result.normal
+            out_of_plane = np.abs(normal @ plane.normal)
+            if np.any(out_of_plane > _IN_PLANE):
+                bad = np.unravel_index(int(np.argmax(out_of_plane)), out_of_plane.shape)
+                raise DistanceError(
+                    f"coal resolved link '{self.capsules[int(bad[0])].link}' and obstacle "
+                    f"'{self.obstacles[int(bad[1])].name}' along the plane normal (normal "
+                    f"{np.round(normal[bad], 6).tolist()}, d = {distance[bad]:.6g} m); "
+                    "the distance is not an in-plane one"
+                )
+        # ∂d/∂q = −nᵀ (J_v + J_ω × r) = −nᵀJ_v − (r × n)ᵀJ_ω, r = p₁ − joint origin.
+        gradient = np.zeros((n_links, n_obstacles, n))
+        for i, capsule in enumerate(self.capsules):
+            if not n_obstacles:
+                break
             J6 = pin.getJointJacobian(
                 model, model_data, capsule.joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
             )
-            offset = p1 - model_data.oMi[capsule.joint_id].translation
-            J_point = J6[:3] - _skew(offset) @ J6[3:]
-            if abs(float(plane.normal @ normal)) > _IN_PLANE:
-                raise DistanceError(
-                    f"coal resolved link '{capsule.link}' and obstacle "
-                    f"'{self.obstacles[k].name}' along the plane normal (normal "
-                    f"{np.round(normal, 6).tolist()}, d = {result.min_distance:.6g} m); "
-                    "the distance is not an in-plane one"
-                )
-            distance[i, k] = float(result.min_distance)
-            link_points[i, k] = plane.to_plane(p1)
-            obstacle_points[i, k] = plane.to_plane(p2)
-            normals[i, k] = plane.to_plane(normal)
-            gradient[i, k] = -normal @ J_point
+            r = p1[i] - model_data.oMi[capsule.joint_id].translation
+            moment = cross(r, normal[i])
+            gradient[i] = -(normal[i] @ J6[:3]) - moment @ J6[3:]
+        link_points = plane.to_plane(p1.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
+        obstacle_points = plane.to_plane(p2.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
+        normals = plane.to_plane(normal.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
         return LinkObstacleDistances(
             distance=distance,
             link_points=link_points,

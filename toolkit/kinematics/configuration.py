@@ -18,16 +18,13 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from toolkit.errors import ConfigurationError, InputError
+from toolkit.kinematics.spatial import cross, point_jacobian_from_frame
 from toolkit.model.planar_model import PlanarModel
 
 if TYPE_CHECKING:
     from toolkit.collision.scene import CollisionScene, LinkObstacleDistances
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def _vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
@@ -148,7 +145,7 @@ class Configuration:
         """
         J6 = pin.getFrameJacobian(self.model.model, self.data, frame_id, _WORLD)
         offset = self.data.oMf[frame_id].rotation @ np.asarray(point, dtype=float)
-        linear = J6[:3] - _skew(offset) @ J6[3:]
+        linear = point_jacobian_from_frame(J6, offset)
         plane = self.model.plane
         rows = plane.to_plane(linear)
         if orientation:
@@ -180,9 +177,7 @@ class Configuration:
         velocity = pin.getFrameVelocity(model, data, frame_id, _WORLD)
         offset = data.oMf[frame_id].rotation @ np.asarray(point, dtype=float)
         omega, alpha = velocity.angular, acceleration.angular
-        linear = (
-            acceleration.linear + np.cross(alpha, offset) + np.cross(omega, np.cross(omega, offset))
-        )
+        linear = acceleration.linear + cross(alpha, offset) + cross(omega, cross(omega, offset))
         plane = self.model.plane
         result = plane.to_plane(linear)
         if orientation:

@@ -1,0 +1,125 @@
+"""Checks on every accepted step: finite, bounded, inside the limits and the barriers.
+
+The monitor reads the controller's :class:`~toolkit.kinematics.Configuration` after the
+controller has been evaluated at the accepted state (that evaluation is the first stage of
+the next step), so checking a step costs no kinematics of its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from toolkit.collision.scene import CollisionScene
+from toolkit.kinematics.configuration import Configuration
+from toolkit.model.planar_model import PlanarModel
+from toolkit.potentials.base import Potential
+from toolkit.simulation.result import SimulationStatus
+
+
+@dataclass
+class CollisionLog:
+    """Collisions seen on accepted steps (true geometry), whether they stop the run or not.
+
+    Attributes:
+        first: (time, link, obstacle, distance) of the first overlap, per obstacle name.
+        minimum: The smallest distance seen on any step, per obstacle name [m].
+    """
+
+    first: dict[str, tuple[float, str, float]] = field(default_factory=dict)
+    minimum: dict[str, float] = field(default_factory=dict)
+
+
+class StepMonitor:
+    """Decides whether an accepted state is valid.
+
+    Args:
+        model: The arm.
+        scene: Obstacles (active and inactive), or None.
+        potentials: Potentials whose domain the run must stay in.
+        lower: Joint lower limits [rad] (−inf for none).
+        upper: Joint upper limits [rad] (+inf for none).
+        max_joint_speed: |θ̇_i| above this is a blow-up [rad per time unit].
+        stop_on_collision: Stop when a link overlaps an *active* obstacle.
+    """
+
+    def __init__(
+        self,
+        model: PlanarModel,
+        scene: CollisionScene | None,
+        potentials: Sequence[Potential],
+        lower: np.ndarray,
+        upper: np.ndarray,
+        max_joint_speed: float,
+        stop_on_collision: bool,
+    ) -> None:
+        self.model = model
+        self.scene = scene
+        self.potentials = tuple(potentials)
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.max_joint_speed = float(max_joint_speed)
+        self.stop_on_collision = stop_on_collision
+        self.collisions = CollisionLog()
+        if scene is not None:
+            self.collisions.minimum = {name: np.inf for name in scene.obstacle_names}
+
+    def check(self, t: float, state: Configuration, qd: np.ndarray) -> SimulationStatus | None:
+        """None when the state at t is valid, else the status that says why not.
+
+        Args:
+            t: Time.
+            state: The configuration, already updated at the state's q.
+            qd: The joint velocities (at velocity level, the controller's output).
+        """
+        q = state.q
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            return SimulationStatus("blow_up", "the state is not finite", t)
+        fastest = int(np.argmax(np.abs(qd)))
+        if abs(qd[fastest]) > self.max_joint_speed:
+            name = self.model.joint_names[fastest]
+            return SimulationStatus(
+                "blow_up",
+                f"joint '{name}' speed {qd[fastest]:.4g} exceeds {self.max_joint_speed:.4g}",
+                t,
+                f"joint '{name}'",
+            )
+        outside = np.flatnonzero((q <= self.lower) | (q >= self.upper))
+        if outside.size:
+            i = int(outside[0])
+            name = self.model.joint_names[i]
+            return SimulationStatus(
+                "joint_limit",
+                f"joint '{name}' at {q[i]:.6g} is outside "
+                f"({self.lower[i]:.6g}, {self.upper[i]:.6g})",
+                t,
+                f"joint '{name}'",
+            )
+        for potential in self.potentials:
+            found = potential.violations(state)
+            if found:
+                return SimulationStatus(
+                    "barrier_crossed", "; ".join(str(v) for v in found), t, found[0].where
+                )
+        if self.scene is not None and self.scene.obstacles:
+            return self._check_collisions(t, state)
+        return None
+
+    def _check_collisions(self, t: float, state: Configuration) -> SimulationStatus | None:
+        distances = state.distances
+        minima = distances.minimum_by_obstacle()
+        stop = None
+        for k, name in enumerate(distances.obstacle_names):
+            self.collisions.minimum[name] = min(self.collisions.minimum[name], float(minima[k]))
+            if minima[k] < 0.0:
+                link = distances.link_names[int(np.argmin(distances.distance[:, k]))]
+                self.collisions.first.setdefault(name, (t, link, float(minima[k])))
+                if self.stop_on_collision and self.scene.obstacles[k].active and stop is None:  # type: ignore[union-attr]
+                    stop = SimulationStatus(
+                        "collision",
+                        f"link '{link}' overlaps obstacle '{name}' by {-minima[k]:.4g} m",
+                        t,
+                        f"link '{link}' and obstacle '{name}'",
+                    )
+        return stop

@@ -1,0 +1,126 @@
+r"""The strict task-priority solver, at velocity or acceleration level alike.
+
+Each level k asks for J_k x = b_k (x = q̇ with b = a task velocity, or x = q̈ with b = a
+task acceleration). Two strategies:
+
+``"exact"`` — the recursive solution [Siciliano–Slotine 1991], which for two levels is
+Nakamura's eq. (4.17) of the thesis and for J₂ = I reduces to (4.18):
+
+.. math::
+    x_1 = J_1^{\#} b_1, \quad N_1 = I - J_1^{\#} J_1, \qquad
+    x_k = x_{k-1} + (J_k N_{k-1})^{\#} (b_k - J_k x_{k-1}), \quad
+    N_k = N_{k-1} - (J_k N_{k-1})^{\#} (J_k N_{k-1})
+
+A lower level never changes what a higher one achieves: (J_k N_{k-1})^# has its range in
+the null space of every higher Jacobian.
+
+``"chiaverini"`` — the singularity-robust form [Chiaverini 1997]: each level is solved on
+its own and projected, x = Σ_k N^A_{k-1} J_k^{#} (b_k − J_k x_{k-1}) with N^A the
+projector onto the null space of the stacked higher Jacobians. It never inverts J_k N_{k-1},
+so it stays well behaved at algorithmic singularities (where J_k N_{k-1} loses rank though
+J_k does not), at the price of a lower level being met only approximately when the levels
+interact. With J_k = I the two strategies coincide.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from toolkit.errors import InputError
+from toolkit.solver.pseudoinverse import Inversion, Inverter, PseudoInverse
+
+
+@dataclass(frozen=True)
+class PriorityLevel:
+    """One level: J x = b."""
+
+    jacobian: np.ndarray
+    target: np.ndarray
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class PrioritySolution:
+    """The solution and, per level, what it achieves.
+
+    Attributes:
+        x: The joint velocities or accelerations.
+        residuals: ‖J_k x − b_k‖ per level.
+        inversions: The inversion of each level's (projected) Jacobian.
+        projector: The null-space projector left after the last level.
+    """
+
+    x: np.ndarray
+    residuals: tuple[float, ...]
+    inversions: tuple[Inversion, ...] = field(repr=False)
+    projector: np.ndarray = field(repr=False)
+
+
+class PrioritySolver:
+    """Solve levels in strict priority order.
+
+    Args:
+        strategy: ``"exact"`` or ``"chiaverini"`` (see the module docstring).
+        inverse: How to invert each level's matrix (default: SVD pseudoinverse).
+        first_inverse: A different inverter for the first level (for example damped
+            least squares for the tip while the null-space levels stay exact).
+    """
+
+    def __init__(
+        self,
+        strategy: Literal["exact", "chiaverini"] = "exact",
+        inverse: Inverter | None = None,
+        first_inverse: Inverter | None = None,
+    ) -> None:
+        if strategy not in ("exact", "chiaverini"):
+            raise InputError(f"strategy must be 'exact' or 'chiaverini', got {strategy!r}")
+        self.strategy = strategy
+        self.inverse: Inverter = inverse or PseudoInverse()
+        self.first_inverse: Inverter = first_inverse or self.inverse
+
+    def solve(self, levels: Sequence[PriorityLevel], n: int) -> PrioritySolution:
+        """Solve ``levels`` (highest priority first) for x ∈ Rⁿ.
+
+        Raises:
+            InputError: Shapes that do not fit, or non-finite entries.
+        """
+        x = np.zeros(n)
+        projector = np.eye(n)
+        inversions = []
+        for index, level in enumerate(levels):
+            J = np.atleast_2d(np.asarray(level.jacobian, dtype=float))
+            b = np.atleast_1d(np.asarray(level.target, dtype=float))
+            if J.shape[1] != n or J.shape[0] != b.size:
+                raise InputError(
+                    f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
+                    f"{b.shape} do not fit n = {n}"
+                )
+            if not (np.all(np.isfinite(J)) and np.all(np.isfinite(b))):
+                raise InputError(f"level {index} ('{level.name}'): non-finite Jacobian or target")
+            inverter = self.first_inverse if index == 0 else self.inverse
+            residual = b - J @ x
+            if self.strategy == "exact":
+                projected = J @ projector
+                inversion = inverter(projected)
+                x = x + inversion.inverse @ residual
+                projector = projector - inversion.inverse @ projected
+            else:
+                inversion = inverter(J)
+                x = x + projector @ (inversion.inverse @ residual)
+                projector = _shrink(projector, J)
+            inversions.append(inversion)
+        residuals = tuple(
+            float(np.linalg.norm(np.atleast_2d(level.jacobian) @ x - np.atleast_1d(level.target)))
+            for level in levels
+        )
+        return PrioritySolution(x, residuals, tuple(inversions), projector)
+
+
+def _shrink(projector: np.ndarray, J: np.ndarray) -> np.ndarray:
+    """Projector onto null(higher) ∩ null(J): N − (J N)⁺ (J N), exact pseudoinverse."""
+    projected = J @ projector
+    return projector - PseudoInverse(1e-10)(projected).inverse @ projected
