@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test lint format pytest demo urdf validate clean
+.PHONY: setup test lint format pytest demo urdf validate bench clean
 
 setup: $(STAMP)
 
@@ -33,6 +33,9 @@ urdf: setup
 
 validate: setup
 	$(BIN)/python -m toolkit validate
+
+bench: setup
+	$(BIN)/python -m toolkit bench
 
 demo: urdf validate
 

@@ -209,3 +209,15 @@ def test_inspect_with_obstacles(capsys: pytest.CaptureFixture[str]) -> None:
 def test_bad_obstacle_spec(spec: str, capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run(capsys, "inspect", "arm3", "--obstacle", spec)
     assert code == 2 and err.count("\n") == 1 and err.startswith("error: ")
+
+
+def test_bench_json(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "bench", "--repeat", "10", "--json")
+    assert code == 0
+    rows = json.loads(out)
+    assert len(rows) == 12
+    assert set(rows[0]) == {"arm", "obstacles", "eval_us", "kernel_us", "ratio"}
+    assert {(r["arm"], r["obstacles"]) for r in rows} == {
+        (a, o) for a in ("arm3", "arm4", "arm6", "arm7") for o in (0, 1, 3)
+    }
+    assert all(r["kernel_us"] > 0 and r["eval_us"] > 0 for r in rows)

@@ -200,16 +200,19 @@ class CollisionScene:
                     "the distance is not an in-plane one"
                 )
         # ∂d/∂q = −nᵀ (J_v + J_ω × r) = −nᵀJ_v − (r × n)ᵀJ_ω, r = p₁ − joint origin.
-        gradient = np.zeros((n_links, n_obstacles, n))
-        for i, capsule in enumerate(self.capsules):
-            if not n_obstacles:
-                break
-            J6 = pin.getJointJacobian(
-                model, model_data, capsule.joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        if n_obstacles:
+            world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            J6 = np.array(
+                [pin.getJointJacobian(model, model_data, c.joint_id, world) for c in self.capsules]
             )
-            r = p1[i] - model_data.oMi[capsule.joint_id].translation
-            moment = cross(r, normal[i])
-            gradient[i] = -(normal[i] @ J6[:3]) - moment @ J6[3:]
+            origins = np.array([model_data.oMi[c.joint_id].translation for c in self.capsules])
+            moment = cross(p1 - origins[:, None, :], normal)
+            gradient = -(
+                np.einsum("lok,lkn->lon", normal, J6[:, :3])
+                + np.einsum("lok,lkn->lon", moment, J6[:, 3:])
+            )
+        else:
+            gradient = np.zeros((n_links, 0, n))
         link_points = plane.to_plane(p1.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
         obstacle_points = plane.to_plane(p2.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
         normals = plane.to_plane(normal.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)

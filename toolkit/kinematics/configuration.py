@@ -72,8 +72,9 @@ class Configuration:
         n = self.model.dof
         self.q = _vector(q, n, "q")
         self.qd = _vector(qd, n, "qd")
-        for key in [k for k in self.__dict__ if k.startswith("_c_") or k in _CACHED]:
-            del self.__dict__[key]
+        cache = self.__dict__
+        for key in _CACHED:
+            cache.pop(key, None)
         model, data = self.model.model, self.data
         pin.forwardKinematics(model, data, self.q, self.qd, np.zeros(n))
         pin.computeJointJacobians(model, data)
@@ -174,10 +175,14 @@ class Configuration:
         """
         model, data = self.model.model, self.data
         acceleration = pin.getFrameClassicalAcceleration(model, data, frame_id, _WORLD)
-        velocity = pin.getFrameVelocity(model, data, frame_id, _WORLD)
-        offset = data.oMf[frame_id].rotation @ np.asarray(point, dtype=float)
-        omega, alpha = velocity.angular, acceleration.angular
-        linear = acceleration.linear + cross(alpha, offset) + cross(omega, cross(omega, offset))
+        alpha = acceleration.angular
+        local = np.asarray(point, dtype=float)
+        if local.any():
+            omega = pin.getFrameVelocity(model, data, frame_id, _WORLD).angular
+            offset = data.oMf[frame_id].rotation @ local
+            linear = acceleration.linear + cross(alpha, offset) + cross(omega, cross(omega, offset))
+        else:
+            linear = acceleration.linear
         plane = self.model.plane
         result = plane.to_plane(linear)
         if orientation:

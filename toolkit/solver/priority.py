@@ -49,15 +49,25 @@ class PrioritySolution:
 
     Attributes:
         x: The joint velocities or accelerations.
-        residuals: ‖J_k x − b_k‖ per level.
+        levels: The levels solved.
         inversions: The inversion of each level's (projected) Jacobian.
         projector: The null-space projector left after the last level.
     """
 
     x: np.ndarray
-    residuals: tuple[float, ...]
+    levels: tuple[PriorityLevel, ...] = field(repr=False)
     inversions: tuple[Inversion, ...] = field(repr=False)
     projector: np.ndarray = field(repr=False)
+
+    @property
+    def residuals(self) -> tuple[float, ...]:
+        """‖J_k x − b_k‖ per level."""
+        return tuple(
+            float(
+                np.linalg.norm(np.atleast_2d(level.jacobian) @ self.x - np.atleast_1d(level.target))
+            )
+            for level in self.levels
+        )
 
 
 class PrioritySolver:
@@ -113,11 +123,7 @@ class PrioritySolver:
                 x = x + projector @ (inversion.inverse @ residual)
                 projector = _shrink(projector, J)
             inversions.append(inversion)
-        residuals = tuple(
-            float(np.linalg.norm(np.atleast_2d(level.jacobian) @ x - np.atleast_1d(level.target)))
-            for level in levels
-        )
-        return PrioritySolution(x, residuals, tuple(inversions), projector)
+        return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
 
 
 def _shrink(projector: np.ndarray, J: np.ndarray) -> np.ndarray:

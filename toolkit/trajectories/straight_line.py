@@ -4,8 +4,10 @@ r"""Straight-line tip trajectories, eqs. (4.21)–(4.24) of the thesis.
 s = 3τ² − 2τ³ (4.24): zero velocity at both ends.
 ``"linear"``: constant velocity (r_f − r₀)/T (section 5.3.1).
 
-Before t = 0 the trajectory rests at its start and after t = T at its end. Times are in
-the scenario's time unit (the thesis uses minutes), positions in metres.
+Before t = 0 the trajectory rests at its start and after t = T at its end; on the closed
+interval [0, T] the profile's own formulas hold (so an integrator stage at t = 0 or t = T
+sees the moving profile, not the rest on either side). Times are in the scenario's time
+unit (the thesis uses minutes), positions in metres.
 """
 
 from __future__ import annotations
@@ -53,8 +55,8 @@ class StraightLine:
     def _shape(self, t: float) -> tuple[float, float, float]:
         """s, ds/dt, d²s/dt² at time t."""
         T = self.duration
-        if t <= 0.0 or t >= T:
-            return (0.0 if t <= 0.0 else 1.0), 0.0, 0.0
+        if t < 0.0 or t > T:
+            return (0.0 if t < 0.0 else 1.0), 0.0, 0.0
         tau = t / T
         if self.profile == "linear":
             return tau, 1.0 / T, 0.0
