@@ -30,7 +30,7 @@ from toolkit.potentials import (
     symmetric_limits,
 )
 from toolkit.simulation.controller import TaskPriorityController
-from toolkit.tasks import PotentialTask, TipPositionTask
+from toolkit.tasks import PotentialTask, Task, TipPositionTask
 from toolkit.trajectories.straight_line import straight_line
 
 #: Obstacles of the benchmark (Table 5.2), the first k of them for k obstacles.
@@ -70,8 +70,11 @@ def _controller(arm: str, count: int) -> TaskPriorityController:
     model = load(arm_urdf_string(preset(arm)))
     scene = CollisionScene(model, OBSTACLES[:count])
     line = straight_line((1.0, 0.5), (1.0, -0.5), 1.0)
-    potentials = [ClearancePotential(1e-3, 1e-3), JointLimitPotential(symmetric_limits(model), 1.0)]
-    tasks = [TipPositionTask(line), PotentialTask(potentials, [Dissipation(1.0)])]
+    potentials: list[Potential] = [
+        ClearancePotential(1e-3, 1e-3),
+        JointLimitPotential(symmetric_limits(model), 1.0),
+    ]
+    tasks: list[Task] = [TipPositionTask(line), PotentialTask(potentials, [Dissipation(1.0)])]
     return TaskPriorityController(model, tasks, "acceleration", scene=scene)
 
 
@@ -107,7 +110,7 @@ def bench_one(arm: str, count: int, repeat: int = 300, seed: int = 0) -> BenchRe
     controller = _controller(arm, count)
     model = controller.model
     rng = np.random.default_rng(seed)
-    states = []
+    states: list[tuple[np.ndarray, np.ndarray]] = []
     while len(states) < 32:  # states inside every potential's domain
         q = model.random_configuration(rng, span=2.5)
         try:
