@@ -27,6 +27,7 @@ from toolkit.potentials import (
     ClearancePotential,
     Dissipation,
     JointLimitPotential,
+    Potential,
     symmetric_limits,
 )
 from toolkit.simulation.controller import TaskPriorityController
