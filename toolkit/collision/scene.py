@@ -22,9 +22,11 @@ of the kink). At d = 0 exactly (touching) n is coal's choice of contact normal.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -38,8 +40,17 @@ from toolkit.obstacles.shapes import Obstacle
 GJK_TOLERANCE = 1e-12
 #: Convergence tolerance of coal's EPA (overlapping pairs) [m].
 EPA_TOLERANCE = 1e-8
+#: A distance this large [m] is coal signalling a failure (it returns −DBL_MAX).
+_IMPLAUSIBLE = 1e3
 #: Largest out-of-plane component of a normal that is still in the plane.
 _IN_PLANE = 1e-3
+
+
+def _plausible(result: coal.DistanceResult) -> bool:
+    """Whether coal's answer is a real distance (finite, bounded, unit normal)."""
+    d = float(result.min_distance)
+    unit = abs(float(np.linalg.norm(result.normal)) - 1.0) < 1e-6
+    return bool(math.isfinite(d) and abs(d) < _IMPLAUSIBLE and unit)
 
 
 class DistanceError(ToolkitError):
@@ -157,6 +168,38 @@ class CollisionScene:
             # it then falls back to a wrong depth along the prism's height.
             request.epa_tolerance = EPA_TOLERANCE
 
+    def _retry(self, index: int) -> coal.DistanceResult:
+        """Recompute pair ``index`` with a looser EPA, when coal's first answer failed.
+
+        coal's EPA occasionally gives up on a deep penetration (it returns −DBL_MAX or a
+        zero normal); a looser tolerance with more iterations then converges.
+
+        Raises:
+            DistanceError: When the retry fails too.
+        """
+        first, second = self._pairs[index]
+        placements = self.geometry_data.oMg
+        objects = self.geometry_model.geometryObjects
+        request = coal.DistanceRequest()
+        request.enable_signed_distance = True
+        request.epa_tolerance = 1e-6
+        request.epa_max_iterations = 1000
+        result = coal.DistanceResult()
+        coal.distance(
+            objects[first].geometry,
+            coal.Transform3s(placements[first].rotation, placements[first].translation),
+            objects[second].geometry,
+            coal.Transform3s(placements[second].rotation, placements[second].translation),
+            request,
+            result,
+        )
+        if not _plausible(result):
+            raise DistanceError(
+                f"coal could not resolve '{objects[first].name}' and '{objects[second].name}' "
+                f"(distance {result.min_distance:.6g} m)"
+            )
+        return result
+
     @property
     def link_names(self) -> tuple[str, ...]:
         """Links with a capsule, root to tip."""
@@ -186,6 +229,8 @@ class CollisionScene:
             pin.computeDistances(self.geometry_model, self.geometry_data)
             for index, result in enumerate(self.geometry_data.distanceResults):
                 i, k = divmod(index, n_obstacles)
+                if not _plausible(result):
+                    result = self._retry(index)
                 distance[i, k] = result.min_distance
                 p1[i, k] = result.getNearestPoint1()
                 p2[i, k] = result.getNearestPoint2()

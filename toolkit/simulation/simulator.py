@@ -159,7 +159,10 @@ class Simulator:
             return failure.status, np.zeros_like(x)
         qd = dx if self.controller.level == "velocity" else x[self.n :]
         self._qd = qd
-        return self.monitor.check(t, self.controller.state, qd), dx
+        try:
+            return self.monitor.check(t, self.controller.state, qd), dx
+        except ToolkitError as error:
+            return SimulationStatus("failed", str(error), t), dx
 
     # --- integrators ---------------------------------------------------------------
 

@@ -1,0 +1,197 @@
+"""Turn a :class:`~toolkit.scenarios.schema.Scenario` into a ready simulator."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from toolkit.collision.scene import CollisionScene
+from toolkit.description.presets import PRESETS
+from toolkit.description.urdf_writer import arm_urdf_string
+from toolkit.kinematics.configuration import Configuration
+from toolkit.model.loader import load
+from toolkit.model.planar_model import PlanarModel
+from toolkit.obstacles.shapes import Obstacle, circle, polygon, rectangle
+from toolkit.potentials import (
+    ClearancePotential,
+    Dissipation,
+    JointLimitPotential,
+    ManipulabilityPotential,
+    Potential,
+    ThesisObstaclePotential,
+    symmetric_limits,
+)
+from toolkit.scenarios.schema import Scenario, ScenarioError
+from toolkit.simulation.controller import TaskPriorityController
+from toolkit.simulation.simulator import SimulationSettings, Simulator
+from toolkit.solver import DampedPseudoInverse, PrioritySolver, PseudoInverse
+from toolkit.tasks import PotentialTask, Task, TipPositionTask
+from toolkit.trajectories.straight_line import StraightLine, straight_line
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """Everything a run needs, built from a scenario."""
+
+    scenario: Scenario
+    model: PlanarModel
+    obstacles: tuple[Obstacle, ...]
+    scene: CollisionScene
+    trajectory: StraightLine
+    potentials: tuple[Potential, ...]
+    controller: TaskPriorityController
+    simulator: Simulator
+    q0: np.ndarray
+    qd0: np.ndarray
+    q_max: np.ndarray
+
+
+def with_overrides(
+    scenario: Scenario, potential: str | None = None, no_avoid: bool = False
+) -> Scenario:
+    """The scenario with another obstacle potential, or with avoidance switched off.
+
+    ``no_avoid`` removes obstacles from the second priority and makes every obstacle
+    passive (drawn and measured, not avoided).
+    """
+    control = dict(scenario.control)
+    obstacles = scenario.obstacles
+    if potential is not None:
+        if potential not in ("thesis", "clearance"):
+            raise ScenarioError(f"potential must be 'thesis' or 'clearance', got {potential!r}")
+        control["potential"] = potential
+    if no_avoid:
+        control["secondary"] = tuple(s for s in control["secondary"] if s != "obstacles")
+        obstacles = tuple(replace(o, active=False) for o in obstacles)
+    return replace(scenario, control=control, obstacles=obstacles)
+
+
+def _model(scenario: Scenario) -> PlanarModel:
+    arm = scenario.arm
+    if "preset" in arm:
+        if arm["preset"] not in PRESETS:
+            raise ScenarioError(
+                f"{scenario.source}: [arm].preset '{arm['preset']}' is unknown; valid: "
+                f"{', '.join(sorted(PRESETS))}"
+            )
+        return load(arm_urdf_string(PRESETS[arm["preset"]]))
+    path = Path(arm["urdf"])
+    if not path.is_absolute():
+        path = Path(scenario.source).parent / path
+    return load(path, tip=arm.get("tip"))
+
+
+def _obstacles(scenario: Scenario) -> tuple[Obstacle, ...]:
+    built: list[Obstacle] = []
+    for spec in scenario.obstacles:
+        if spec.shape == "rect":
+            built.append(
+                rectangle(
+                    spec.center, spec.size, math.radians(spec.angle_deg), spec.name, spec.active
+                )
+            )
+        elif spec.shape == "circle":
+            built.append(circle(spec.center, spec.radius, spec.name, spec.active))
+        else:
+            built.append(polygon(spec.vertices, spec.name, spec.active))
+    return tuple(built)
+
+
+def build(scenario: Scenario) -> RunSetup:
+    """Build the model, obstacles, tasks, controller and simulator of ``scenario``.
+
+    Raises:
+        ScenarioError: A key whose value does not fit the arm (q0 length or limits, a
+            start point out of reach, ...), naming the key.
+    """
+    where = scenario.source
+    model = _model(scenario)
+    n = model.dof
+    arm, control = scenario.arm, scenario.control
+    q0 = np.radians(arm["q0_deg"])
+    if q0.size != n:
+        raise ScenarioError(f"{where}: [arm].q0_deg has {q0.size} values; the arm has {n} joints")
+    qd0 = np.radians(arm.get("qd0_deg", (0.0,) * n))
+    q_max = np.radians(arm["q_max_deg"]) if "q_max_deg" in arm else symmetric_limits(model)
+    if np.any(q_max <= 0):
+        raise ScenarioError(f"{where}: [arm].q_max_deg must be positive")
+    outside = np.flatnonzero(np.abs(q0) >= q_max)
+    if outside.size:
+        i = int(outside[0])
+        raise ScenarioError(
+            f"{where}: [arm].q0_deg[{i}] = {arm['q0_deg'][i]} is outside the limit "
+            f"±{math.degrees(q_max[i]):.6g}°"
+        )
+    reach = float(np.sum(model.link_lengths))
+    for key in ("start", "end"):
+        point = np.array(scenario.trajectory[key])
+        if np.linalg.norm(point) > reach:
+            raise ScenarioError(
+                f"{where}: [trajectory].{key} {list(point)} is out of reach "
+                f"(|r| = {np.linalg.norm(point):.4g} m > {reach:.4g} m, the arm's length)"
+            )
+    trajectory = straight_line(
+        scenario.trajectory["start"],
+        scenario.trajectory["end"],
+        scenario.trajectory["duration"],
+        scenario.trajectory["profile"],
+    )
+    obstacles = _obstacles(scenario)
+    scene = CollisionScene(model, obstacles, link_radius=arm["link_radius"])
+    potentials: list[Potential] = []
+    if "obstacles" in control["secondary"]:
+        if control["potential"] == "thesis":
+            potentials.append(ThesisObstaclePotential(obstacles, control["k_o"]))
+        else:
+            potentials.append(ClearancePotential(control["eta"], control["d0"]))
+    if "joint_limits" in control["secondary"]:
+        potentials.append(JointLimitPotential(q_max, control["k_j"]))
+    if "manipulability" in control["secondary"]:
+        potentials.append(ManipulabilityPotential(control["k_m"]))
+    tasks: list[Task] = [
+        TipPositionTask(trajectory, gain=control["gain"], c1=control["c1"], c2=control["c2"])
+    ]
+    if control["level"] == "acceleration":
+        tasks.append(PotentialTask(potentials, [Dissipation(control["k_d"])]))
+    elif potentials:
+        tasks.append(PotentialTask(potentials, gain=1.0))
+    first = (
+        DampedPseudoInverse(control["damping_epsilon"], control["damping_max"])
+        if "damping_epsilon" in control and "damping_max" in control
+        else None
+    )
+    solver = PrioritySolver(control["solver"], inverse=PseudoInverse(), first_inverse=first)
+    controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
+    sim = scenario.sim
+    settings = SimulationSettings(
+        duration=scenario.trajectory["duration"],
+        dt=sim["dt"],
+        integrator=sim["integrator"],
+        method=sim["method"],
+        rtol=sim["rtol"],
+        atol=sim["atol"],
+        samples=sim["samples"],
+        max_joint_speed=sim["max_joint_speed"],
+    )
+    simulator = Simulator(controller, settings, trajectory, potentials, -q_max, q_max)
+    return RunSetup(
+        scenario,
+        model,
+        obstacles,
+        scene,
+        trajectory,
+        tuple(potentials),
+        controller,
+        simulator,
+        q0,
+        qd0,
+        q_max,
+    )
+
+
+def initial_tip(setup: RunSetup) -> np.ndarray:
+    """The tip at q₀ [m] (the thesis's lines do not always start there)."""
+    return Configuration(setup.model, setup.q0).tip_position

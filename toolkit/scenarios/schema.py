@@ -1,0 +1,316 @@
+"""Scenario files (TOML): the schema, read strictly, every error naming its key.
+
+A scenario is data: the arm, the desired line, the obstacles, the control law and the
+integration settings. See the README ("Scenario files") for every key.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from toolkit.errors import InputError
+
+
+class ScenarioError(InputError):
+    """A scenario file that cannot be used; the message names the key."""
+
+
+_TOP = {
+    "name",
+    "description",
+    "figure",
+    "claim",
+    "notes",
+    "arm",
+    "trajectory",
+    "obstacles",
+    "control",
+    "sim",
+    "printed",
+}
+_ARM = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
+_TRAJECTORY = {"start", "end", "duration", "profile"}
+_OBSTACLE = {"shape", "name", "center", "size", "angle_deg", "radius", "vertices", "active"}
+_CONTROL = {
+    "level",
+    "secondary",
+    "potential",
+    "c1",
+    "c2",
+    "gain",
+    "k_o",
+    "k_j",
+    "k_d",
+    "k_m",
+    "eta",
+    "d0",
+    "solver",
+    "damping_epsilon",
+    "damping_max",
+}
+_SIM = {"integrator", "dt", "samples", "method", "rtol", "atol", "max_joint_speed"}
+SECONDARY = ("obstacles", "joint_limits", "manipulability")
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """One ``[[obstacles]]`` entry, checked."""
+
+    shape: str
+    name: str
+    active: bool
+    center: tuple[float, ...] = (0.0, 0.0)
+    size: tuple[float, ...] = (0.0, 0.0)
+    angle_deg: float = 0.0
+    radius: float = 0.0
+    vertices: tuple[tuple[float, ...], ...] = ()
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A checked scenario (see the module docstring and the README for the keys)."""
+
+    name: str
+    description: str
+    source: str
+    figure: str
+    claim: str
+    notes: str
+    arm: dict[str, Any]
+    trajectory: dict[str, Any]
+    obstacles: tuple[ObstacleSpec, ...]
+    control: dict[str, Any]
+    sim: dict[str, Any]
+    printed: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def avoids(self) -> bool:
+        """Whether obstacles are in the second priority."""
+        return "obstacles" in self.control["secondary"]
+
+
+def _unknown(table: dict[str, Any], allowed: set[str], where: str) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise ScenarioError(
+            f"{where}: unknown key '{extra[0]}'; valid keys: {', '.join(sorted(allowed))}"
+        )
+
+
+def _number(
+    table: dict[str, Any],
+    key: str,
+    where: str,
+    positive: bool = False,
+    default: float | None = None,
+) -> float:
+    if key not in table:
+        if default is None:
+            raise ScenarioError(f"{where}.{key} is missing")
+        return default
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(f"{where}.{key} must be a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise ScenarioError(f"{where}.{key} must be positive, got {value!r}")
+    if not positive and value < 0 and key not in ("angle_deg",):
+        raise ScenarioError(f"{where}.{key} must be >= 0, got {value!r}")
+    return float(value)
+
+
+def _numbers(
+    table: dict[str, Any], key: str, where: str, length: int | None = None
+) -> tuple[float, ...]:
+    value = table.get(key)
+    if not isinstance(value, list) or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
+    ):
+        raise ScenarioError(f"{where}.{key} must be a list of finite numbers, got {value!r}")
+    if length is not None and len(value) != length:
+        raise ScenarioError(f"{where}.{key} has {len(value)} values, expected {length}")
+    return tuple(float(v) for v in value)
+
+
+def _text(table: dict[str, Any], key: str, where: str, default: str | None = None) -> str:
+    value = table.get(key, default)
+    if not isinstance(value, str):
+        raise ScenarioError(f"{where}.{key} must be a string, got {value!r}")
+    return value
+
+
+def _choice(
+    table: dict[str, Any], key: str, where: str, options: tuple[str, ...], default: str
+) -> str:
+    value = _text(table, key, where, default)
+    if value not in options:
+        raise ScenarioError(f"{where}.{key} is {value!r}; valid: {', '.join(options)}")
+    return value
+
+
+def _table(data: dict[str, Any], key: str, required: bool = True) -> dict[str, Any]:
+    value = data.get(key, None if required else {})
+    if not isinstance(value, dict):
+        raise ScenarioError(f"[{key}] is {'missing' if value is None else 'not a table'}")
+    return value
+
+
+def _obstacle(entry: Any, index: int) -> ObstacleSpec:
+    where = f"obstacles[{index}]"
+    if not isinstance(entry, dict):
+        raise ScenarioError(f"{where} must be a table")
+    _unknown(entry, _OBSTACLE, where)
+    shape = _choice(entry, "shape", where, ("rect", "circle", "polygon"), "rect")
+    name = _text(entry, "name", where, f"O{index + 1}")
+    active = entry.get("active", True)
+    if not isinstance(active, bool):
+        raise ScenarioError(f"{where}.active must be true or false")
+    if shape == "rect":
+        center = _numbers(entry, "center", where, 2)
+        size = _numbers(entry, "size", where, 2)
+        if min(size) <= 0:
+            raise ScenarioError(f"{where}.size must be positive")
+        angle = entry.get("angle_deg", 0.0)
+        if (
+            isinstance(angle, bool)
+            or not isinstance(angle, (int, float))
+            or not math.isfinite(angle)
+        ):
+            raise ScenarioError(f"{where}.angle_deg must be a finite number")
+        return ObstacleSpec(shape, name, active, center=center, size=size, angle_deg=float(angle))
+    if shape == "circle":
+        center = _numbers(entry, "center", where, 2)
+        return ObstacleSpec(
+            shape, name, active, center=center, radius=_number(entry, "radius", where, True)
+        )
+    vertices = entry.get("vertices")
+    if not isinstance(vertices, list) or len(vertices) < 3:
+        raise ScenarioError(f"{where}.vertices must be a list of at least 3 [x, y] points")
+    points = tuple(
+        _numbers({"v": v}, "v", f"{where}.vertices[{i}]", 2) for i, v in enumerate(vertices)
+    )
+    return ObstacleSpec(shape, name, active, vertices=points)
+
+
+def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+    """Read and check a scenario from TOML text.
+
+    Raises:
+        ScenarioError: Malformed TOML, unknown keys, wrong types or lengths.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"{source}: not valid TOML ({error})") from None
+    try:
+        return _parse(data, source)
+    except ScenarioError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+
+
+def _parse(data: dict[str, Any], source: str) -> Scenario:
+    _unknown(data, _TOP, "scenario")
+    name = _text(data, "name", "scenario")
+    arm = _table(data, "arm")
+    _unknown(arm, _ARM, "[arm]")
+    if ("preset" in arm) == ("urdf" in arm):
+        raise ScenarioError("[arm] needs exactly one of 'preset' or 'urdf'")
+    arm_checked: dict[str, Any] = {
+        key: _text(arm, key, "[arm]") for key in ("preset", "urdf", "tip") if key in arm
+    }
+    arm_checked["q0_deg"] = _numbers(arm, "q0_deg", "[arm]")
+    for key in ("q_max_deg", "qd0_deg"):
+        if key in arm:
+            arm_checked[key] = _numbers(arm, key, "[arm]", len(arm_checked["q0_deg"]))
+    arm_checked["link_radius"] = _number(arm, "link_radius", "[arm]", True, 0.02)
+    trajectory = _table(data, "trajectory")
+    _unknown(trajectory, _TRAJECTORY, "[trajectory]")
+    trajectory_checked = {
+        "start": _numbers(trajectory, "start", "[trajectory]", 2),
+        "end": _numbers(trajectory, "end", "[trajectory]", 2),
+        "duration": _number(trajectory, "duration", "[trajectory]", True),
+        "profile": _choice(trajectory, "profile", "[trajectory]", ("cubic", "linear"), "cubic"),
+    }
+    entries = data.get("obstacles", [])
+    if not isinstance(entries, list):
+        raise ScenarioError("obstacles must be an array of tables ([[obstacles]])")
+    obstacles = tuple(_obstacle(entry, i) for i, entry in enumerate(entries))
+    names = [o.name for o in obstacles]
+    if len(set(names)) != len(names):
+        raise ScenarioError(f"obstacle names must be unique, got {names}")
+    control = _table(data, "control")
+    _unknown(control, _CONTROL, "[control]")
+    secondary = control.get("secondary", [])
+    if not isinstance(secondary, list) or any(s not in SECONDARY for s in secondary):
+        raise ScenarioError(
+            f"[control].secondary must be a list of {', '.join(SECONDARY)}; got {secondary!r}"
+        )
+    control_checked: dict[str, Any] = {
+        "level": _choice(
+            control, "level", "[control]", ("acceleration", "velocity"), "acceleration"
+        ),
+        "secondary": tuple(secondary),
+        "potential": _choice(control, "potential", "[control]", ("thesis", "clearance"), "thesis"),
+        "solver": _choice(control, "solver", "[control]", ("exact", "chiaverini"), "exact"),
+    }
+    defaults = {
+        "c1": 50.0,
+        "c2": 100.0,
+        "gain": 10.0,
+        "k_o": 50.0,
+        "k_j": 6.0,
+        "k_d": 1.0,
+        "k_m": 1.0,
+        "eta": 1e-3,
+        "d0": 0.1,
+    }
+    for key, default in defaults.items():
+        control_checked[key] = _number(control, key, "[control]", key == "d0", default)
+    for key in ("damping_epsilon", "damping_max"):
+        if key in control:
+            control_checked[key] = _number(control, key, "[control]", True)
+    sim = _table(data, "sim", required=False)
+    _unknown(sim, _SIM, "[sim]")
+    sim_checked = {
+        "integrator": _choice(sim, "integrator", "[sim]", ("rk4", "adaptive"), "rk4"),
+        "method": _choice(sim, "method", "[sim]", ("RK45", "DOP853", "RK23"), "RK45"),
+        "dt": _number(sim, "dt", "[sim]", True, 1e-3),
+        "samples": int(_number(sim, "samples", "[sim]", True, 400)),
+        "rtol": _number(sim, "rtol", "[sim]", True, 1e-7),
+        "atol": _number(sim, "atol", "[sim]", True, 1e-9),
+        "max_joint_speed": _number(sim, "max_joint_speed", "[sim]", True, 1e4),
+    }
+    printed = data.get("printed", {})
+    if not isinstance(printed, dict):
+        raise ScenarioError("[printed] must be a table")
+    return Scenario(
+        name=name,
+        description=_text(data, "description", "scenario", ""),
+        source=source,
+        figure=_text(data, "figure", "scenario", ""),
+        claim=_text(data, "claim", "scenario", ""),
+        notes=_text(data, "notes", "scenario", ""),
+        arm=arm_checked,
+        trajectory=trajectory_checked,
+        obstacles=obstacles,
+        control=control_checked,
+        sim=sim_checked,
+        printed=dict(printed),
+    )
+
+
+def read_scenario(path: str | Path) -> Scenario:
+    """Read and check a scenario file.
+
+    Raises:
+        ScenarioError: Unreadable file, or any error :func:`parse_scenario` finds.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ScenarioError(f"{path}: cannot read the scenario ({error})") from None
+    return parse_scenario(text, str(path))
