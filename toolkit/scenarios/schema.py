@@ -24,6 +24,7 @@ _TOP = {
     "description",
     "figure",
     "claim",
+    "expect",
     "notes",
     "arm",
     "trajectory",
@@ -32,6 +33,15 @@ _TOP = {
     "sim",
     "printed",
 }
+#: What a run should show, for the report's verdict.
+EXPECTATIONS = (
+    "track",
+    "avoid",
+    "pass_through",
+    "avoid_active_hit_inactive",
+    "escape_singularity",
+    "stay_singular",
+)
 _ARM = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
 _TRAJECTORY = {"start", "end", "duration", "profile"}
 _OBSTACLE = {"shape", "name", "center", "size", "angle_deg", "radius", "vertices", "active"}
@@ -79,6 +89,7 @@ class Scenario:
     source: str
     figure: str
     claim: str
+    expect: str
     notes: str
     arm: dict[str, Any]
     trajectory: dict[str, Any]
@@ -292,6 +303,7 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         source=source,
         figure=_text(data, "figure", "scenario", ""),
         claim=_text(data, "claim", "scenario", ""),
+        expect=_choice(data, "expect", "scenario", EXPECTATIONS, "track"),
         notes=_text(data, "notes", "scenario", ""),
         arm=arm_checked,
         trajectory=trajectory_checked,

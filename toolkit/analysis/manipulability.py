@@ -1,0 +1,103 @@
+"""The largest manipulability an arm can reach, over all its configurations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from toolkit.kinematics.configuration import Configuration
+from toolkit.model.planar_model import PlanarModel
+
+
+@dataclass(frozen=True)
+class ManipulabilityMaximum:
+    """w_max = max_q sqrt(det(J Jᵀ)) and a configuration that reaches it."""
+
+    value: float
+    q: np.ndarray
+
+
+def maximum_manipulability(
+    model: PlanarModel, starts: int = 12, seed: int = 0
+) -> ManipulabilityMaximum:
+    """Maximise w over q inside the joint limits (multi-start L-BFGS-B, analytic gradient).
+
+    Args:
+        model: The arm.
+        starts: Random starting configurations.
+        seed: Seed of the starts.
+    """
+    rng = np.random.default_rng(seed)
+    state = Configuration(model, model.neutral())
+    bounds = [
+        (max(lo, -np.pi), min(hi, np.pi)) for lo, hi in zip(model.lower, model.upper, strict=True)
+    ]
+
+    def objective(q: np.ndarray) -> tuple[float, np.ndarray]:
+        state.update(q)
+        return -state.manipulability, -state.manipulability_gradient
+
+    best = ManipulabilityMaximum(0.0, model.neutral())
+    for _ in range(max(starts, 1)):
+        q0 = np.array([rng.uniform(lo, hi) for lo, hi in bounds])
+        solution = minimize(objective, q0, jac=True, method="L-BFGS-B", bounds=bounds)
+        if -solution.fun > best.value:
+            best = ManipulabilityMaximum(float(-solution.fun), np.array(solution.x))
+    return best
+
+
+def maximum_manipulability_at(
+    model: PlanarModel, point: np.ndarray, starts: int = 8, seed: int = 0
+) -> ManipulabilityMaximum:
+    """Maximise w over the self-motion manifold of a tip position (SLSQP, tip = point).
+
+    Args:
+        model: The arm.
+        point: The tip position in plane coordinates [m].
+        starts: Random starting configurations.
+        seed: Seed of the starts.
+
+    Returns:
+        The largest w found with the tip at ``point`` (0 with q = 0 when none converged).
+    """
+    rng = np.random.default_rng(seed)
+    state = Configuration(model, model.neutral())
+    target = np.asarray(point, dtype=float)
+    bounds = [
+        (max(lo, -np.pi), min(hi, np.pi)) for lo, hi in zip(model.lower, model.upper, strict=True)
+    ]
+
+    def objective(q: np.ndarray) -> tuple[float, np.ndarray]:
+        state.update(q)
+        return -state.manipulability, -state.manipulability_gradient
+
+    def residual(q: np.ndarray) -> np.ndarray:
+        state.update(q)
+        return state.tip_position - target
+
+    def residual_jacobian(q: np.ndarray) -> np.ndarray:
+        state.update(q)
+        return state.tip_jacobian
+
+    best = ManipulabilityMaximum(0.0, model.neutral())
+    constraint = {"type": "eq", "fun": residual, "jac": residual_jacobian}
+    for _ in range(max(starts, 1)):
+        q0 = np.array([rng.uniform(lo, hi) for lo, hi in bounds])
+        solution = minimize(
+            objective,
+            q0,
+            jac=True,
+            method="SLSQP",
+            bounds=bounds,
+            constraints=[constraint],
+            options={"maxiter": 300, "ftol": 1e-12},
+        )
+        if (
+            solution.success
+            and np.linalg.norm(residual(solution.x)) < 1e-7
+            and -solution.fun > best.value
+        ):
+            best = ManipulabilityMaximum(float(-solution.fun), np.array(solution.x))
+    return best

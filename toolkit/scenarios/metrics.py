@@ -1,0 +1,119 @@
+"""The figures of merit of a run, as written to ``metrics.json``."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from toolkit.analysis.manipulability import maximum_manipulability, maximum_manipulability_at
+from toolkit.scenarios.build import RunSetup
+from toolkit.simulation.result import SimulationResult
+
+#: Tracking metrics ignore the first part of the run (the initial transient).
+SETTLING_FRACTION = 0.1
+
+
+def _finite_or_none(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def compute_metrics(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
+    """``metrics.json`` of a run (lengths in m, angles in rad, times in the scenario's unit).
+
+    ``min_clearance`` and ``collided`` concern the *active* obstacles; the minimum over every
+    accepted step (not only the recorded samples) is used. ``collided_inactive`` lists the
+    passive obstacles some link overlapped.
+    """
+    scenario = setup.scenario
+    duration = scenario.trajectory["duration"]
+    settled = result.t >= SETTLING_FRACTION * duration
+    errors = result.tracking_error[settled] if np.any(settled) else np.zeros(0)
+    minima: dict[str, float] = dict(result.metadata.get("min_distance_all_steps", {}))  # type: ignore[call-overload]
+    active = [o.name for o in setup.obstacles if o.active]
+    inactive = [o.name for o in setup.obstacles if not o.active]
+    min_active = min((minima[name] for name in active), default=math.inf)
+    margin = float(np.min(setup.q_max[None, :] - np.abs(result.q)))
+    return {
+        "scenario": scenario.name,
+        "figure": scenario.figure,
+        "potential": scenario.control["potential"] if scenario.avoids else "none",
+        "level": scenario.control["level"],
+        "status": result.status.code,
+        "reason": result.status.reason,
+        "stopped_at": result.status.time,
+        "duration": duration,
+        "steps": result.steps,
+        "rejected_steps": result.rejected_steps,
+        "max_tracking_error": float(errors.max()) if errors.size else None,
+        "rms_tracking_error": float(np.sqrt(np.mean(errors**2))) if errors.size else None,
+        "initial_tracking_error": float(result.tracking_error[0]),
+        "min_clearance": _finite_or_none(min_active),
+        "min_clearance_by_obstacle": {k: float(v) for k, v in minima.items()},
+        "collided": bool(min_active < 0.0),
+        "collided_inactive": sorted(name for name in inactive if minima.get(name, 1.0) < 0.0),
+        "collisions": result.metadata.get("collisions", {}),
+        "joint_limit_margin_min": margin,
+        "joint_range_after_settling": [float(v) for v in np.ptp(result.q[settled], axis=0)]
+        if np.any(settled)
+        else None,
+        "manipulability_min": float(result.manipulability.min()),
+        "manipulability_final": float(result.manipulability[-1]),
+        "wall_time_s": result.wall_time_s,
+    } | _manipulability_reference(setup, result)
+
+
+def _manipulability_reference(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
+    """For the singularity scenarios: the largest w reachable with the tip on the line."""
+    if setup.scenario.expect not in ("escape_singularity", "stay_singular"):
+        return {}
+    duration = setup.scenario.trajectory["duration"]
+    times = np.linspace(0.0, duration, 6)
+    along = [
+        maximum_manipulability_at(setup.model, setup.trajectory.position(float(t))).value
+        for t in times
+    ]
+    reference = np.interp(result.t, times, along)
+    settled = result.t >= SETTLING_FRACTION * duration
+    ratio = result.manipulability[settled] / reference[settled]
+    return {
+        "manipulability_max_global": maximum_manipulability(setup.model).value,
+        "manipulability_max_along_line": {
+            f"{t:.6g}": float(w) for t, w in zip(times, along, strict=True)
+        },
+        "manipulability_ratio_min_after_settling": float(ratio.min()),
+        "manipulability_ratio_max_after_settling": float(ratio.max()),
+    }
+
+
+def verdict(setup: RunSetup, metrics: dict[str, Any], max_error: float = 1e-3) -> tuple[bool, str]:
+    """Whether the run shows what the thesis claims for the scenario, and why (or why not)."""
+    expect = setup.scenario.expect
+    why: list[str] = []
+    if metrics["status"] != "completed":
+        why.append(f"{metrics['status']} at t = {metrics['stopped_at']:.3g}")
+    if metrics["max_tracking_error"] is None or metrics["max_tracking_error"] >= max_error:
+        why.append("tracking error ≥ 1 mm")
+    if metrics["joint_limit_margin_min"] <= 0:
+        why.append("a joint limit reached")
+    inactive = [o.name for o in setup.obstacles if not o.active]
+    if expect in ("avoid", "avoid_active_hit_inactive") and metrics["collided"]:
+        why.append(
+            f"a link overlaps an active obstacle by {-metrics['min_clearance'] * 1000:.0f} mm"
+        )
+    if expect in ("pass_through", "avoid_active_hit_inactive"):
+        missed = sorted(set(inactive) - set(metrics["collided_inactive"]))
+        if missed:
+            why.append(f"no collision with inactive {', '.join(missed)}")
+    if expect == "escape_singularity" and metrics["manipulability_ratio_min_after_settling"] < 0.95:
+        why.append(
+            "w below 95 % of the largest w reachable on the line "
+            f"({metrics['manipulability_ratio_min_after_settling']:.0%})"
+        )
+    if expect == "stay_singular" and metrics["manipulability_ratio_max_after_settling"] > 0.5:
+        why.append(
+            "w rose above half the largest w reachable on the line "
+            f"({metrics['manipulability_ratio_max_after_settling']:.0%})"
+        )
+    return (not why, "; ".join(why) if why else "as claimed")

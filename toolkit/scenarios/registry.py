@@ -1,0 +1,41 @@
+"""The scenarios shipped with the package (``toolkit/scenarios/data/*.toml``)."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from toolkit.scenarios.schema import Scenario, ScenarioError, parse_scenario, read_scenario
+
+
+def _data() -> resources.abc.Traversable:
+    return resources.files("toolkit.scenarios").joinpath("data")
+
+
+def _order(name: str) -> tuple[int, int, str]:
+    figure = name.removeprefix("fig5_")
+    digits = "".join(ch for ch in figure if ch.isdigit())
+    return (int(digits) if digits else 0, len(figure), figure)
+
+
+def shipped_names() -> list[str]:
+    """Names of the shipped scenarios, in the thesis's figure order."""
+    names = [p.name.removesuffix(".toml") for p in _data().iterdir() if p.name.endswith(".toml")]
+    return sorted(names, key=_order)
+
+
+def load_scenario(name_or_file: str | Path) -> Scenario:
+    """A shipped scenario by name, or a scenario file by path.
+
+    Raises:
+        ScenarioError: Neither a shipped name nor a readable file.
+    """
+    path = Path(name_or_file)
+    if path.suffix == ".toml" or path.exists():
+        return read_scenario(path)
+    entry = _data().joinpath(f"{name_or_file}.toml")
+    if not entry.is_file():
+        raise ScenarioError(
+            f"no scenario '{name_or_file}': not a file, and not one of {', '.join(shipped_names())}"
+        )
+    return parse_scenario(entry.read_text(encoding="utf-8"), f"{name_or_file}.toml")
