@@ -55,8 +55,8 @@ def run_scenario(
     """Simulate a scenario and write its outputs into ``out`` (default ``out/NAME``).
 
     Outputs: ``metrics.json``, ``result.npz``, ``arm.png``, ``timeseries.png`` and whatever
-    ``extra_outputs`` adds. The files are written into a staging folder beside ``out`` and moved into place
-    together, so ``out`` holds a whole run or the previous one, never a part.
+    ``extra_outputs`` adds. They are written into a staging folder beside ``out`` and moved
+    into place together, so ``out`` holds a whole run or the previous one, never a part.
     """
     scenario = with_overrides(load_scenario(name_or_file), potential, no_avoid)
     setup = build(scenario)
