@@ -38,6 +38,7 @@ bench: setup
 	$(BIN)/python -m toolkit bench
 
 demo: urdf validate
+	$(BIN)/python -m toolkit demo --out out
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache .mypy_cache

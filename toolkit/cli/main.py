@@ -12,13 +12,21 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from toolkit.cli import bench_cmd, inspect_cmd, urdf_cmd, validate_cmd
+from toolkit.cli import (
+    bench_cmd,
+    demo_cmd,
+    inspect_cmd,
+    list_cmd,
+    run_cmd,
+    urdf_cmd,
+    validate_cmd,
+)
 from toolkit.errors import ToolkitError
 
 #: Exit status of a failure the toolkit reports (bad input, bad file).
 EXIT_FAILURE = 2
 
-COMMANDS = (bench_cmd, inspect_cmd, urdf_cmd, validate_cmd)
+COMMANDS = (bench_cmd, demo_cmd, inspect_cmd, list_cmd, run_cmd, urdf_cmd, validate_cmd)
 
 
 class _OneLineParser(argparse.ArgumentParser):

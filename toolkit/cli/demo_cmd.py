@@ -1,0 +1,32 @@
+"""``demo``: every shipped scenario with both potentials, and ``out/REPORT.md``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from toolkit.scenarios.report import ReportRow, default_jobs, run_all
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Register the command."""
+    parser = commands.add_parser("demo", help="run every shipped scenario, write out/REPORT.md")
+    parser.add_argument("--out", type=Path, default=Path("out"), help="output folder")
+    parser.add_argument("--jobs", type=int, default=default_jobs(), help="processes")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run all, print progress, write the report."""
+
+    def progress(done: int, total: int, row: ReportRow) -> None:
+        m = row.metrics
+        mark = "reproduced" if m["reproduced"] else f"not reproduced ({m['verdict']})"
+        print(f"[{done:2d}/{total}] {row.name:<9} {row.potential:<9} {m['status']:<15} {mark}")
+        sys.stdout.flush()
+
+    rows = run_all(args.out, max(1, args.jobs), progress)
+    done = sum(r.metrics["reproduced"] for r in rows)
+    print(f"{done}/{len(rows)} runs reproduce the thesis's claim; report: {args.out / 'REPORT.md'}")
+    return 0

@@ -1,0 +1,21 @@
+"""``list``: the shipped scenarios."""
+
+from __future__ import annotations
+
+import argparse
+
+from toolkit.scenarios.registry import load_scenario, shipped_names
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Register the command."""
+    parser = commands.add_parser("list", help="list the shipped scenarios")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print one line per scenario."""
+    for name in shipped_names():
+        scenario = load_scenario(name)
+        print(f"{name:<10} Fig. {scenario.figure:<7} {scenario.description}")
+    return 0
