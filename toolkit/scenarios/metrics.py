@@ -97,15 +97,15 @@ def verdict(setup: RunSetup, metrics: dict[str, Any], max_error: float = 1e-3) -
         why.append("tracking error ≥ 1 mm")
     if metrics["joint_limit_margin_min"] <= 0:
         why.append("a joint limit reached")
-    inactive = [o.name for o in setup.obstacles if not o.active]
-    if expect in ("avoid", "avoid_active_hit_inactive") and metrics["collided"]:
+    if expect == "avoid" and metrics["collided"]:
         why.append(
             f"a link overlaps an active obstacle by {-metrics['min_clearance'] * 1000:.0f} mm"
         )
-    if expect in ("pass_through", "avoid_active_hit_inactive"):
-        missed = sorted(set(inactive) - set(metrics["collided_inactive"]))
-        if missed:
-            why.append(f"no collision with inactive {', '.join(missed)}")
+    if expect == "pass_through" and not metrics["collided_inactive"]:
+        why.append("no link crosses a passive obstacle")
+    missed = sorted(set(setup.scenario.expect_hits) - set(metrics["collided_inactive"]))
+    if missed:
+        why.append(f"no collision with inactive {', '.join(missed)}")
     if expect == "escape_singularity" and metrics["manipulability_ratio_min_after_settling"] < 0.95:
         why.append(
             "w below 95 % of the largest w reachable on the line "

@@ -75,13 +75,17 @@ def _mm(value: float | None) -> str:
     return "—" if value is None or not math.isfinite(value) else f"{1000 * value:.1f}"
 
 
+def _mm_small(value: float | None) -> str:
+    return "—" if value is None or not math.isfinite(value) else f"{1000 * value:.2g}"
+
+
 def _row(row: ReportRow) -> str:
     m = row.metrics
     verdict = "**yes**" if m["reproduced"] else f"no: {m['verdict']}"
     inactive = ", ".join(m["collided_inactive"]) or "—"
     return (
         f"| {row.name} | {m['figure']} | {row.potential} | {verdict} | {m['status']} | "
-        f"{_mm(m['max_tracking_error'])} | {_mm(m['min_clearance'])} | "
+        f"{_mm_small(m['max_tracking_error'])} | {_mm(m['min_clearance'])} | "
         f"{'yes' if m['collided'] else 'no'} | {inactive} | "
         f"{math.degrees(m['joint_limit_margin_min']):.1f} | "
         f"{m['manipulability_min']:.3f} / {m['manipulability_final']:.3f} | "

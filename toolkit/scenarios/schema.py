@@ -25,6 +25,7 @@ _TOP = {
     "figure",
     "claim",
     "expect",
+    "expect_hits",
     "notes",
     "arm",
     "trajectory",
@@ -34,17 +35,14 @@ _TOP = {
     "printed",
 }
 #: What a run should show, for the report's verdict.
-EXPECTATIONS = (
-    "track",
-    "avoid",
-    "pass_through",
-    "avoid_active_hit_inactive",
-    "escape_singularity",
-    "stay_singular",
-)
+EXPECTATIONS = ("track", "avoid", "pass_through", "escape_singularity", "stay_singular")
 _ARM = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
 _TRAJECTORY = {"start", "end", "duration", "profile"}
-_OBSTACLE = {"shape", "name", "center", "size", "angle_deg", "radius", "vertices", "active"}
+_OBSTACLE = {
+    "rect": {"shape", "name", "center", "size", "angle_deg", "active"},
+    "circle": {"shape", "name", "center", "radius", "active"},
+    "polygon": {"shape", "name", "vertices", "active"},
+}
 _CONTROL = {
     "level",
     "secondary",
@@ -90,6 +88,7 @@ class Scenario:
     figure: str
     claim: str
     expect: str
+    expect_hits: tuple[str, ...]
     notes: str
     arm: dict[str, Any]
     trajectory: dict[str, Any]
@@ -173,8 +172,8 @@ def _obstacle(entry: Any, index: int) -> ObstacleSpec:
     where = f"obstacles[{index}]"
     if not isinstance(entry, dict):
         raise ScenarioError(f"{where} must be a table")
-    _unknown(entry, _OBSTACLE, where)
     shape = _choice(entry, "shape", where, ("rect", "circle", "polygon"), "rect")
+    _unknown(entry, _OBSTACLE[shape], f"{where} ({shape})")
     name = _text(entry, "name", where, f"O{index + 1}")
     active = entry.get("active", True)
     if not isinstance(active, bool):
@@ -220,6 +219,18 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         return _parse(data, source)
     except ScenarioError as error:
         raise ScenarioError(f"{source}: {error}") from None
+
+
+def _hits(data: dict[str, Any], obstacles: tuple[ObstacleSpec, ...]) -> tuple[str, ...]:
+    """``expect_hits``: inactive obstacles the thesis says the links cross."""
+    hits = data.get("expect_hits", [])
+    passive = {o.name for o in obstacles if not o.active}
+    if not isinstance(hits, list) or any(h not in passive for h in hits):
+        raise ScenarioError(
+            f"expect_hits must list inactive obstacles ({', '.join(sorted(passive)) or 'none'}); "
+            f"got {hits!r}"
+        )
+    return tuple(hits)
 
 
 def _parse(data: dict[str, Any], source: str) -> Scenario:
@@ -304,6 +315,7 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         figure=_text(data, "figure", "scenario", ""),
         claim=_text(data, "claim", "scenario", ""),
         expect=_choice(data, "expect", "scenario", EXPECTATIONS, "track"),
+        expect_hits=_hits(data, obstacles),
         notes=_text(data, "notes", "scenario", ""),
         arm=arm_checked,
         trajectory=trajectory_checked,
