@@ -14,7 +14,6 @@ from toolkit.scenarios import (
     ScenarioError,
     build,
     load_scenario,
-    parse_scenario,
     run_scenario,
     shipped_names,
     with_overrides,
