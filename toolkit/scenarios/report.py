@@ -128,10 +128,11 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
         ]
         for r in thesis_hits:
             m = r.metrics
-            first = m["collisions"]
+            passive = set(m["collided_inactive"])
             detail = "; ".join(
                 f"{name}: link {info['link']} from t = {info['time']:.3g}"
-                for name, info in first.items()
+                for name, info in m["collisions"].items()
+                if name not in passive
             )
             lines.append(
                 f"- **{r.name}**: deepest overlap {-1000 * m['min_clearance']:.0f} mm ({detail}); "
