@@ -243,3 +243,23 @@ def test_list_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["list"]) == 0
     out, _ = capsys.readouterr()
     assert len(out.splitlines()) == len(FIGURES) and "fig5_14b" in out
+
+
+def test_report_rendering(tmp_path: Path) -> None:
+    from toolkit.scenarios.report import ReportRow, plan, render
+
+    pairs = plan()
+    assert len(pairs) == 30 and ("fig5_5", "thesis") in pairs and ("fig5_2", "none") in pairs
+    path = tmp_path / "mine.toml"
+    path.write_text(MINIMAL)
+    rows = []
+    for potential in ("thesis", "clearance"):
+        outcome = run_scenario(path, tmp_path / potential, potential=potential)
+        rows.append(
+            ReportRow(
+                "mine", potential, f"runs/mine-{potential}", "claim", "notes", outcome.metrics
+            )
+        )
+    text = render(rows, 1.0, 1)
+    assert text.count("| mine |") == 2 and "### mine — clearance" in text
+    assert "runs/mine-thesis/arm.png" in text
