@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test lint format pytest demo urdf validate bench clean
+.PHONY: setup browser test lint format pytest demo urdf validate bench notebooks clean
 
 setup: $(STAMP)
 
@@ -23,7 +23,13 @@ format: setup
 	$(BIN)/ruff format toolkit tests
 	$(BIN)/ruff check --fix toolkit tests
 
-pytest: setup
+# Debian's Chromium for the browser tests, installed only when missing.
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing chromium (Debian) for the browser tests"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+
+pytest: setup browser
 	$(BIN)/python -m pytest -q
 
 test: lint pytest

@@ -20,13 +20,23 @@ from toolkit.cli import (
     run_cmd,
     urdf_cmd,
     validate_cmd,
+    view_cmd,
 )
 from toolkit.errors import ToolkitError
 
 #: Exit status of a failure the toolkit reports (bad input, bad file).
 EXIT_FAILURE = 2
 
-COMMANDS = (bench_cmd, demo_cmd, inspect_cmd, list_cmd, run_cmd, urdf_cmd, validate_cmd)
+COMMANDS = (
+    bench_cmd,
+    demo_cmd,
+    inspect_cmd,
+    list_cmd,
+    run_cmd,
+    urdf_cmd,
+    validate_cmd,
+    view_cmd,
+)
 
 
 class _OneLineParser(argparse.ArgumentParser):

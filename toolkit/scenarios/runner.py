@@ -16,6 +16,7 @@ from toolkit.scenarios.figures import arm_figure, timeseries_figure
 from toolkit.scenarios.metrics import compute_metrics, verdict
 from toolkit.scenarios.registry import load_scenario
 from toolkit.simulation.result import SimulationResult
+from toolkit.viewer.export import export_animation
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,8 @@ def run_scenario(
 ) -> RunOutcome:
     """Simulate a scenario and write its outputs into ``out`` (default ``out/NAME``).
 
-    Outputs: ``metrics.json``, ``result.npz``, ``arm.png``, ``timeseries.png`` and whatever
+    Outputs: ``metrics.json``, ``result.npz``, ``arm.png``, ``timeseries.png``,
+    ``animation.html`` (the run in meshcat, self-contained) and whatever
     ``extra_outputs`` adds. They are written into a staging folder beside ``out`` and moved
     into place together, so ``out`` holds a whole run or the previous one, never a part.
     """
@@ -75,6 +77,13 @@ def run_scenario(
         write_text_atomic(staging / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         write_bytes_atomic(staging / "arm.png", arm_figure(setup, result))
         write_bytes_atomic(staging / "timeseries.png", timeseries_figure(setup, result))
+        export_animation(
+            setup.model,
+            result,
+            staging / "animation.html",
+            setup.obstacles,
+            title=f"{scenario.name} ({metrics['potential']})",
+        )
         if extra_outputs is not None:
             extra_outputs(setup, result, staging)
         _replace_folder(staging, folder)

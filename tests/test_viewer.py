@@ -1,0 +1,160 @@
+"""Static meshcat HTML: self-contained, small, and checked in a real (headless) browser."""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+import toolkit
+from toolkit.cli.main import main
+from toolkit.scenarios import build, load_scenario, run_scenario, shipped_names
+from toolkit.simulation import SimulationResult, SimulationStatus
+from toolkit.viewer import export_animation, export_view, safe_name
+
+from .browser import ProxyTrap, run_page
+from .test_scenarios import MINIMAL
+
+PAYLOAD = "</script><img src=x onerror=\"document.body.setAttribute('data-pwned','1')\">"
+
+
+def _orange_pixels(png: Path) -> int:
+    image = imread(png)[..., :3]
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    return int(np.sum((r > 0.55) & (g > 0.2) & (g < 0.6) & (b < 0.3) & (r - g > 0.25)))
+
+
+def _synthetic_result(name: str, samples: int = 400) -> tuple[object, SimulationResult]:
+    setup = build(load_scenario(name))
+    n = setup.model.dof
+    t = np.linspace(0.0, setup.trajectory.duration, samples)
+    q = setup.q0 + np.outer(np.sin(t), np.full(n, 0.1))
+    tip = np.array([setup.trajectory.position(x) for x in t])
+    result = SimulationResult(
+        t=t,
+        q=q,
+        qd=np.zeros_like(q),
+        tip=tip,
+        tip_desired=tip,
+        tracking_error=np.zeros(samples),
+        manipulability=np.ones(samples),
+        min_distance_by_obstacle=np.ones((samples, len(setup.obstacles))),
+        obstacle_names=tuple(o.name for o in setup.obstacles),
+        potentials={},
+        status=SimulationStatus("completed", "", t[-1]),
+    )
+    return setup, result
+
+
+def test_page_is_self_contained(tmp_path: Path) -> None:
+    path = export_view(toolkit.load_preset("arm4"), tmp_path / "arm4.html")
+    text = path.read_text()
+    assert "default-src 'none'" in text  # the page may fetch nothing
+    assert "<script src" not in text and "fetch(" not in text.split("var scene")[1]
+    assert "MeshCat.Viewer" in text and text.count("<script>") == 2
+    assert path.stat().st_size < 1.5e6
+
+
+@pytest.mark.parametrize("name", shipped_names())
+def test_every_shipped_animation_is_under_3_mb(name: str, tmp_path: Path) -> None:
+    setup, result = _synthetic_result(name)
+    path = export_animation(setup.model, result, tmp_path / "a.html", setup.obstacles)
+    assert path.stat().st_size < 3e6
+
+
+def test_names_are_data(tmp_path: Path) -> None:
+    assert (
+        safe_name(PAYLOAD, 3)
+        == "03_" + "".join(c if c.isalnum() or c in "_.-" else "_" for c in PAYLOAD)[:40]
+    )
+    urdf = toolkit.description.arm_urdf_string(toolkit.preset("arm3"))
+    urdf = urdf.replace('name="link2"', f'name="{html.escape(PAYLOAD, quote=True)}"')
+    urdf = urdf.replace('link="link2"', f'link="{html.escape(PAYLOAD, quote=True)}"')
+    urdf = urdf.replace('<robot name="arm3">', f'<robot name="{html.escape(PAYLOAD, quote=True)}">')
+    model = toolkit.load(urdf)
+    assert PAYLOAD in model.link_names and model.name == PAYLOAD
+    page = export_view(model, tmp_path / "evil.html", model.neutral())
+    text = page.read_text()
+    assert PAYLOAD not in text and "onerror" not in text.split("var scene")[1]
+    dom = run_page(page, 2000, dump_dom=True)
+    assert "meshcat-pane" in dom
+    assert "data-pwned" not in dom
+    # The check can fail: the same payload pasted into a page as markup does run.
+    raw = tmp_path / "raw.html"
+    raw.write_text(f"<html><body><div>{PAYLOAD}</div></body></html>")
+    assert "data-pwned" in run_page(raw, 2000, dump_dom=True)
+
+
+def test_screenshot_shows_the_arm(tmp_path: Path) -> None:
+    model = toolkit.load_preset("arm4")
+    page = export_view(model, tmp_path / "arm4.html", toolkit.preset("arm4").q0)
+    png = tmp_path / "arm4.png"
+    run_page(page, 3000, screenshot=png)
+    assert _orange_pixels(png) > 200
+    # Without the arm the same page has no link-coloured pixels.
+    empty = toolkit.load(
+        toolkit.description.arm_urdf_string(toolkit.preset("arm4"))
+        .replace("<visual", "<!--")
+        .replace("</visual>", "-->")
+        .replace("<collision", "<!--")
+        .replace("</collision>", "-->")
+    )
+    page = export_view(empty, tmp_path / "empty.html")
+    run_page(page, 3000, screenshot=tmp_path / "empty.png")
+    assert _orange_pixels(tmp_path / "empty.png") < 20
+
+
+def test_animation_moves_and_reaches_no_network(tmp_path: Path) -> None:
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text(MINIMAL)
+    outcome = run_scenario(scenario, tmp_path / "run")
+    page = outcome.folder / "animation.html"
+    assert page.is_file()
+    trap = ProxyTrap()
+    try:
+        shots = []
+        for budget in (500, 6000):
+            png = tmp_path / f"t{budget}.png"
+            run_page(page, budget, screenshot=png, proxy_port=trap.port)
+            shots.append(imread(png)[..., :3])
+    finally:
+        trap.close()
+    assert trap.page_requests() == []  # only Chromium's own update/time/accounts requests
+    difference = np.abs(shots[0] - shots[1]).max(axis=2)
+    assert np.sum(difference > 0.2) > 200  # the arm moved between the two virtual times
+
+
+def test_the_network_trap_catches_a_page_that_fetches(tmp_path: Path) -> None:
+    page = tmp_path / "leaky.html"
+    page.write_text('<html><body><img src="http://example.invalid/pixel.png"></body></html>')
+    trap = ProxyTrap()
+    try:
+        run_page(page, 2000, proxy_port=trap.port, screenshot=tmp_path / "leaky.png")
+    finally:
+        trap.close()
+    assert any("example.invalid" in r for r in trap.page_requests())
+
+
+def test_view_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "v.html"
+    assert (
+        main(
+            [
+                "view",
+                "arm3",
+                "--q",
+                "50,20,-110",
+                "--deg",
+                "--obstacle",
+                "rect:1.0,0.4,0.4,0.8",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert out.stat().st_size > 0 and "wrote" in capsys.readouterr().out
+    assert main(["view", "arm3", "--q", "1,2", "--out", str(out)]) == 2

@@ -1,0 +1,42 @@
+"""``view``: any planar URDF, at a configuration, among obstacles, as a static HTML page."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from toolkit.cli.arguments import load_model, number_list
+from toolkit.obstacles import parse_obstacles
+from toolkit.viewer.export import export_view
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Register the command."""
+    parser = commands.add_parser("view", help="write a self-contained meshcat HTML of a URDF")
+    parser.add_argument("urdf", help="URDF file (or a preset name)")
+    parser.add_argument("--tip", help="end-effector link (default: the unique leaf)")
+    parser.add_argument("--package-dir", action="append", default=[], help="package:// folder")
+    parser.add_argument("--q", help="joint positions a,b,... (default zero)")
+    parser.add_argument("--deg", action="store_true", help="angles in degrees")
+    parser.add_argument(
+        "--obstacle",
+        action="append",
+        default=[],
+        help="rect:cx,cy,L,H[,angle] | circle:cx,cy,r | polygon:x1,y1,...; repeatable",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="the .html file to write")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, build the scene, write the page whole or not at all."""
+    model = load_model(args.urdf, args.tip, args.package_dir)
+    q = number_list(args.q, "--q", model.dof, args.deg)
+    if args.deg:
+        revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
+        q = np.where(revolute, q, number_list(args.q, "--q", model.dof))
+    path = export_view(model, args.out, q, parse_obstacles(args.obstacle, args.deg))
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    return 0
