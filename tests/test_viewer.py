@@ -81,11 +81,11 @@ def test_names_are_data(tmp_path: Path) -> None:
     assert PAYLOAD not in text and "onerror" not in text.split("var scene")[1]
     dom = run_page(page, 2000, dump_dom=True)
     assert "meshcat-pane" in dom
-    assert "data-pwned" not in dom
+    assert 'data-pwned="1"' not in dom  # the payload's effect (its text may show, escaped)
     # The check can fail: the same payload pasted into a page as markup does run.
     raw = tmp_path / "raw.html"
     raw.write_text(f"<html><body><div>{PAYLOAD}</div></body></html>")
-    assert "data-pwned" in run_page(raw, 2000, dump_dom=True)
+    assert 'data-pwned="1"' in run_page(raw, 2000, dump_dom=True)
 
 
 def test_screenshot_shows_the_arm(tmp_path: Path) -> None:
