@@ -11,12 +11,12 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,notebooks]"
 	touch $(STAMP)
 
 lint: setup
-	$(BIN)/ruff check toolkit tests
-	$(BIN)/ruff format --check toolkit tests
+	$(BIN)/ruff check toolkit tests notebooks/run_notebooks.py
+	$(BIN)/ruff format --check toolkit tests notebooks/run_notebooks.py
 	$(BIN)/mypy toolkit
 
 format: setup
@@ -45,6 +45,9 @@ bench: setup
 
 demo: urdf validate
 	$(BIN)/python -m toolkit demo --out out
+
+notebooks: setup
+	$(BIN)/python notebooks/run_notebooks.py --html out/notebooks notebooks/*.ipynb
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache .mypy_cache

@@ -1,0 +1,53 @@
+"""Execute the notebooks headless (a failing cell fails), optionally writing HTML copies.
+
+python notebooks/run_notebooks.py [--html DIR] notebooks/*.ipynb
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+
+def execute(path: Path, timeout: int = 600) -> nbformat.NotebookNode:
+    """Run every cell of ``path`` in a fresh kernel, in the notebook's folder."""
+    notebook = nbformat.read(path, as_version=4)
+    client = NotebookClient(
+        notebook,
+        timeout=timeout,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(path.parent)}},
+    )
+    client.execute()
+    return notebook
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Execute the notebooks given; with --html, write DIR/<name>.html for each."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("notebooks", nargs="+", type=Path)
+    parser.add_argument("--html", type=Path, help="folder for HTML copies")
+    args = parser.parse_args(argv)
+    for path in args.notebooks:
+        start = time.perf_counter()
+        notebook = execute(path)
+        if args.html is not None:
+            from nbconvert import HTMLExporter
+
+            args.html.mkdir(parents=True, exist_ok=True)
+            body, _ = HTMLExporter().from_notebook_node(notebook)
+            target = args.html / f"{path.stem}.html"
+            temporary = target.with_suffix(".html.tmp")
+            temporary.write_text(body, encoding="utf-8")
+            temporary.replace(target)
+        print(f"{path.name}: ok in {time.perf_counter() - start:.1f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
