@@ -11,9 +11,6 @@ Public API (see the README for a tour):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from pathlib import Path
-
 import numpy.typing as npt
 
 from toolkit.description import PRESETS, ArmSpec, arm_urdf_string, planar_arm, preset
@@ -47,5 +44,3 @@ __all__ = [
     "planar_arm",
     "preset",
 ]
-
-_ = (Path, Sequence)

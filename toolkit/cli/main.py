@@ -12,7 +12,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from toolkit.cli import (
+from toolkit.cli import (  # one module per command
     bench_cmd,
     demo_cmd,
     inspect_cmd,
@@ -27,16 +27,7 @@ from toolkit.errors import ToolkitError
 #: Exit status of a failure the toolkit reports (bad input, bad file).
 EXIT_FAILURE = 2
 
-COMMANDS = (
-    bench_cmd,
-    demo_cmd,
-    inspect_cmd,
-    list_cmd,
-    run_cmd,
-    urdf_cmd,
-    validate_cmd,
-    view_cmd,
-)
+COMMANDS = (bench_cmd, demo_cmd, inspect_cmd, list_cmd, run_cmd, urdf_cmd, validate_cmd, view_cmd)
 
 
 class _OneLineParser(argparse.ArgumentParser):

@@ -103,15 +103,9 @@ class Configuration:
         """Orientation of the tip about the plane normal, relative to its pose at q = 0 [rad]."""
         e1, e2 = self.model.plane.basis.T
         rotation = self.data.oMf[self.model.tip_frame_id].rotation
-        zero = self._tip_rotation_at_zero
+        zero = self.model.tip_rotation_at_zero
         direction = rotation @ (zero.T @ e1)
         return float(np.arctan2(e2 @ direction, e1 @ direction))
-
-    @cached_property
-    def _tip_rotation_at_zero(self) -> np.ndarray:
-        data = self.model.model.createData()
-        pin.framesForwardKinematics(self.model.model, data, np.zeros(self.model.dof))
-        return np.array(data.oMf[self.model.tip_frame_id].rotation)
 
     @cached_property
     def joint_positions(self) -> np.ndarray:

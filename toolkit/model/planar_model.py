@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
@@ -94,6 +95,13 @@ class PlanarModel:
     def midpoint_names(self) -> tuple[str, ...]:
         """Names of the midpoint frames."""
         return tuple(self.model.frames[i].name for i in self.midpoint_frame_ids)
+
+    @cached_property
+    def tip_rotation_at_zero(self) -> np.ndarray:
+        """Rotation of the tip frame at q = 0 (the reference of tip angles)."""
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, np.zeros(self.dof))
+        return np.array(data.oMf[self.tip_frame_id].rotation)
 
     def link_frame_id(self, link: str) -> int:
         """Pinocchio frame of ``link`` (any link of the URDF, moving or not).
