@@ -149,7 +149,7 @@ def test_a_user_scenario_runs_end_to_end(tmp_path: Path) -> None:
     path.write_text(MINIMAL)
     outcome = run_scenario(path, tmp_path / "out")
     files = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert files == ["arm.png", "metrics.json", "result.npz", "timeseries.png"]
+    assert files == ["animation.html", "arm.png", "metrics.json", "result.npz", "timeseries.png"]
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     for key in (
         "scenario",
