@@ -77,7 +77,11 @@ def _manipulability_reference(setup: RunSetup, result: SimulationResult) -> dict
     reference = np.interp(result.t, times, along)
     settled = result.t >= SETTLING_FRACTION * duration
     ratio = result.manipulability[settled] / reference[settled]
+    marks = np.linspace(0.0, duration, 11)
     return {
+        "manipulability_curve": {
+            f"{t:.6g}": float(np.interp(t, result.t, result.manipulability)) for t in marks
+        },
         "manipulability_max_global": maximum_manipulability(setup.model).value,
         "manipulability_max_along_line": {
             f"{t:.6g}": float(w) for t, w in zip(times, along, strict=True)

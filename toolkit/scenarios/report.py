@@ -161,7 +161,9 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
                 f"{m['manipulability_ratio_max_after_settling']:.2f}]. Largest w on the line: "
                 f"{along} m² (start to end); the arm's global maximum is "
                 f"{m['manipulability_max_global']:.3f} m², out of reach with the tip this close "
-                "to the base."
+                "to the base. w(t): "
+                + ", ".join(f"{w:.3f} at {t}" for t, w in m["manipulability_curve"].items())
+                + "."
             )
         lines.append("")
     lines += ["## Runs", ""]
