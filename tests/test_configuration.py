@@ -133,3 +133,23 @@ def test_state_is_read_only_and_checked() -> None:
         state.update(np.zeros(4))
     with pytest.raises(ConfigurationError, match="non-finite"):
         state.update([0.0, np.nan, 0.0])
+
+
+def test_jacobian_derivative_and_manipulability_gradient(model: toolkit.PlanarModel) -> None:
+    """Planar ∂J/∂q and ∂w/∂q, on revolute arms and a tilted arm with a prismatic joint."""
+    rng = np.random.default_rng(8)
+    q = model.random_configuration(rng)
+    state = toolkit.Configuration(model, q)
+    frame, point = model.link_frame_ids[-1], np.array([0.12, -0.03, 0.0])
+    dJ = state.point_jacobian_derivative(frame, point)
+    for k in range(model.dof):
+        assert_jacobian(
+            lambda x, k=k: toolkit.Configuration(model, x).point_jacobian(frame, point)[:, k],
+            dJ[:, k, :],
+            q,
+        )
+    assert_jacobian(
+        lambda x: toolkit.Configuration(model, x).manipulability,
+        state.manipulability_gradient[None, :],
+        q,
+    )

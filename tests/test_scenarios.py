@@ -130,6 +130,19 @@ def test_printed_gains_are_kept_beside_the_chosen_ones() -> None:
         (lambda t: t.replace("radius = 0.1", "radius = 0.1\nsize = [1, 1]"), r"obstacles\[0\]"),
         (lambda t: t.replace("[sim]", '[sim]\nintegrator = "euler"'), r"\[sim\].integrator"),
         (lambda t: t + "\n[[[", "not valid TOML"),
+        (lambda t: t.replace('name = "mine"', 'name = "mine"\nexpect_hits = [[1]]'), "expect_hits"),
+        (
+            lambda t: t.replace("samples = 40", "samples = 7.9"),
+            r"\[sim\].samples must be a whole number",
+        ),
+        (
+            lambda t: t.replace("c1 = 200.0", "c1 = 200.0\ndamping_epsilon = 0.1"),
+            "needs its partner",
+        ),
+        (
+            lambda t: t.replace('preset = "arm3"', 'preset = "arm3"\ntip = "link2"'),
+            r"\[arm\].tip goes with 'urdf'",
+        ),
     ],
 )
 def test_bad_scenarios_name_the_key(change, words: str, tmp_path: Path) -> None:
@@ -200,7 +213,6 @@ def test_no_avoid_override_makes_every_obstacle_passive() -> None:
 def test_singularity_scenarios(name: str, rises: bool, tmp_path: Path) -> None:
     scenario = load_scenario(name)
     scenario = replace(scenario, sim=dict(scenario.sim, dt=0.005, samples=100))
-    path = tmp_path / f"{name}.toml"
     setup = build(scenario)
     result = setup.simulator.run(setup.q0)
     assert result.status.completed
@@ -209,7 +221,6 @@ def test_singularity_scenarios(name: str, rises: bool, tmp_path: Path) -> None:
         assert w[-1] > 0.3 and w[10] > 0.25  # within 1 s of 10 s
     else:
         assert w.max() < 0.1
-    _ = path
 
 
 def test_run_command_writes_outputs_and_fails_loudly(
@@ -237,6 +248,26 @@ def test_run_command_writes_outputs_and_fails_loudly(
     assert main(["run", str(bad), "--quiet"]) == 2
     _, err = capsys.readouterr()
     assert err.count("\n") == 1 and "wheels" in err
+
+
+def test_output_folders_are_checked_before_simulating(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text(MINIMAL)
+    keep = tmp_path / "data"
+    keep.mkdir()
+    (keep / "precious.txt").write_text("do not delete")
+    assert main(["run", str(scenario), "--out", str(keep), "--quiet"]) == 2
+    assert (keep / "precious.txt").exists() and "not a run's" in capsys.readouterr().err
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    assert main(["run", str(scenario), "--out", str(afile / "sub"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a file" in err
+    assert main(["view", "arm3", "--out", str(keep)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:")
 
 
 def test_list_command(capsys: pytest.CaptureFixture[str]) -> None:

@@ -123,15 +123,18 @@ def test_barrier_crossing_is_a_status_not_nan() -> None:
     assert result.min_distance_by_obstacle.min() > 0.0  # every recorded state is valid
 
 
-def test_joint_limit_is_a_status() -> None:
+@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+def test_joint_limit_is_a_status(integrator: str) -> None:
     spec = toolkit.planar_arm("tight", (0.5, 0.5, 0.5), (1.0, 1.0, 1.0), q_max=0.6)
     model = toolkit.load_spec(spec)
     q0 = np.array([0.1, 0.2, 0.3])
     start = _tip(model, q0)
     line = straight_line(start, (0.4, 0.6), 1.0)  # needs far more bend than ±0.6 rad
     controller = TaskPriorityController(model, [TipPositionTask(line, gain=10.0)], "velocity")
-    result = Simulator(controller, SimulationSettings(1.0, dt=1e-3, samples=100), line).run(q0)
+    settings = SimulationSettings(1.0, dt=1e-3, samples=10, integrator=integrator)  # type: ignore[arg-type]
+    result = Simulator(controller, settings, line).run(q0)
     assert result.status.code == "joint_limit"
+    assert 0.0 < result.status.time < 1.0
     assert result.status.where.startswith("joint '")
     assert _finite(result) and np.all(np.abs(result.q) < 0.6)
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 
@@ -60,7 +61,11 @@ def maximum_manipulability_at(
         seed: Seed of the starts.
 
     Returns:
-        The largest w found with the tip at ``point`` (0 with q = 0 when none converged).
+        The largest w found with the tip at ``point``.
+
+    Raises:
+        InputError: When no start converged to a configuration with the tip at ``point``
+            (out of reach, or too few starts).
     """
     rng = np.random.default_rng(seed)
     state = Configuration(model, model.neutral())
@@ -81,7 +86,7 @@ def maximum_manipulability_at(
         state.update(q)
         return state.tip_jacobian
 
-    best = ManipulabilityMaximum(0.0, model.neutral())
+    best: ManipulabilityMaximum | None = None
     constraint = {"type": "eq", "fun": residual, "jac": residual_jacobian}
     for _ in range(max(starts, 1)):
         q0 = np.array([rng.uniform(lo, hi) for lo, hi in bounds])
@@ -97,7 +102,12 @@ def maximum_manipulability_at(
         if (
             solution.success
             and np.linalg.norm(residual(solution.x)) < 1e-7
-            and -solution.fun > best.value
+            and (best is None or -solution.fun > best.value)
         ):
             best = ManipulabilityMaximum(float(-solution.fun), np.array(solution.x))
+    if best is None:
+        raise InputError(
+            f"no configuration of '{model.name}' found with the tip at {target.tolist()} m "
+            f"({starts} starts)"
+        )
     return best

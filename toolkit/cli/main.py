@@ -75,6 +75,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ToolkitError as error:
         sys.stderr.write(f"error: {error}\n")
         return EXIT_FAILURE
+    except OSError as error:  # an output path that cannot be written
+        where = f": {error.filename}" if error.filename else ""
+        sys.stderr.write(f"error: {error.strerror or error}{where}\n")
+        return EXIT_FAILURE
     except KeyboardInterrupt:
         sys.stderr.write("error: interrupted\n")
         return 130

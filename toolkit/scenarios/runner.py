@@ -15,6 +15,7 @@ from toolkit.scenarios.build import RunSetup, build, with_overrides
 from toolkit.scenarios.figures import arm_figure, timeseries_figure
 from toolkit.scenarios.metrics import compute_metrics, verdict
 from toolkit.scenarios.registry import load_scenario
+from toolkit.scenarios.schema import ScenarioError
 from toolkit.simulation.result import SimulationResult
 from toolkit.viewer.export import export_animation
 
@@ -29,6 +30,31 @@ class RunOutcome:
     reproduced: bool
     why: str
     folder: Path
+
+
+#: A folder holding one of these is a run's output, which a new run may replace.
+_RUN_FILES = ("metrics.json", "result.npz")
+
+
+def _check_output_folder(folder: Path) -> Path:
+    """The resolved output folder, refused before any simulation when it cannot be used."""
+    folder = folder.resolve()
+    if folder.exists() and not folder.is_dir():
+        raise ScenarioError(f"output folder {folder} exists and is not a folder")
+    if (
+        folder.is_dir()
+        and any(folder.iterdir())
+        and not any((folder / name).exists() for name in _RUN_FILES)
+    ):
+        raise ScenarioError(
+            f"output folder {folder} holds files that are not a run's; choose another --out"
+        )
+    parent = folder.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ScenarioError(f"cannot create the output folder {folder}: {parent} is a file")
+    return folder
 
 
 def _replace_folder(staging: Path, folder: Path) -> None:
@@ -61,6 +87,7 @@ def run_scenario(
     into place together, so ``out`` holds a whole run or the previous one, never a part.
     """
     scenario = with_overrides(load_scenario(name_or_file), potential, no_avoid)
+    folder = _check_output_folder(Path(out) if out is not None else Path("out") / scenario.name)
     setup = build(scenario)
     result = setup.simulator.run(
         setup.q0, setup.qd0, progress=progress, metadata={"scenario": scenario.name}
@@ -69,7 +96,6 @@ def run_scenario(
     reproduced, why = verdict(setup, metrics)
     metrics["reproduced"] = reproduced
     metrics["verdict"] = why
-    folder = Path(out) if out is not None else Path("out") / scenario.name
     folder.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     try:

@@ -127,9 +127,22 @@ def _number(
         raise ScenarioError(f"{where}.{key} must be a finite number, got {value!r}")
     if positive and value <= 0:
         raise ScenarioError(f"{where}.{key} must be positive, got {value!r}")
-    if not positive and value < 0 and key not in ("angle_deg",):
+    if not positive and value < 0:
         raise ScenarioError(f"{where}.{key} must be >= 0, got {value!r}")
     return float(value)
+
+
+#: Largest number of recorded samples a scenario may ask for.
+MAX_SAMPLES = 100_000
+
+
+def _count(table: dict[str, Any], key: str, where: str, default: int) -> int:
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_SAMPLES:
+        raise ScenarioError(
+            f"{where}.{key} must be a whole number in [1, {MAX_SAMPLES}], got {value!r}"
+        )
+    return value
 
 
 def _numbers(
@@ -225,7 +238,7 @@ def _hits(data: dict[str, Any], obstacles: tuple[ObstacleSpec, ...]) -> tuple[st
     """``expect_hits``: inactive obstacles the thesis says the links cross."""
     hits = data.get("expect_hits", [])
     passive = {o.name for o in obstacles if not o.active}
-    if not isinstance(hits, list) or any(h not in passive for h in hits):
+    if not isinstance(hits, list) or any(not isinstance(h, str) or h not in passive for h in hits):
         raise ScenarioError(
             f"expect_hits must list inactive obstacles ({', '.join(sorted(passive)) or 'none'}); "
             f"got {hits!r}"
@@ -240,6 +253,8 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
     _unknown(arm, _ARM, "[arm]")
     if ("preset" in arm) == ("urdf" in arm):
         raise ScenarioError("[arm] needs exactly one of 'preset' or 'urdf'")
+    if "preset" in arm and "tip" in arm:
+        raise ScenarioError("[arm].tip goes with 'urdf'; a preset's tip is its 'tip' link")
     arm_checked: dict[str, Any] = {
         key: _text(arm, key, "[arm]") for key in ("preset", "urdf", "tip") if key in arm
     }
@@ -291,16 +306,20 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
     }
     for key, default in defaults.items():
         control_checked[key] = _number(control, key, "[control]", key == "d0", default)
-    for key in ("damping_epsilon", "damping_max"):
-        if key in control:
-            control_checked[key] = _number(control, key, "[control]", True)
+    damping = [key for key in ("damping_epsilon", "damping_max") if key in control]
+    if len(damping) == 1:
+        raise ScenarioError(
+            f"[control].{damping[0]} needs its partner: give both damping_epsilon and damping_max"
+        )
+    for key in damping:
+        control_checked[key] = _number(control, key, "[control]", True)
     sim = _table(data, "sim", required=False)
     _unknown(sim, _SIM, "[sim]")
     sim_checked = {
         "integrator": _choice(sim, "integrator", "[sim]", ("rk4", "adaptive"), "rk4"),
         "method": _choice(sim, "method", "[sim]", ("RK45", "DOP853", "RK23"), "RK45"),
         "dt": _number(sim, "dt", "[sim]", True, 1e-3),
-        "samples": int(_number(sim, "samples", "[sim]", True, 400)),
+        "samples": _count(sim, "samples", "[sim]", 400),
         "rtol": _number(sim, "rtol", "[sim]", True, 1e-7),
         "atol": _number(sim, "atol", "[sim]", True, 1e-9),
         "max_joint_speed": _number(sim, "max_joint_speed", "[sim]", True, 1e4),

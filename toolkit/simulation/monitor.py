@@ -24,12 +24,16 @@ class CollisionLog:
     """Collisions seen on accepted steps (true geometry), whether they stop the run or not.
 
     Attributes:
-        first: (time, link, obstacle, distance) of the first overlap, per obstacle name.
-        minimum: The smallest distance seen on any step, per obstacle name [m].
+        first: (time, link, distance) of the first overlap, per obstacle name.
+        minimum: The smallest distance seen on any accepted step, per obstacle name [m].
     """
 
     first: dict[str, tuple[float, str, float]] = field(default_factory=dict)
     minimum: dict[str, float] = field(default_factory=dict)
+
+    def copy(self) -> CollisionLog:
+        """An independent copy (the simulator restores it when it rejects a step)."""
+        return CollisionLog(dict(self.first), dict(self.minimum))
 
 
 class StepMonitor:

@@ -1,8 +1,8 @@
 r"""Integrate the controlled arm over a trajectory's duration, and never fail silently.
 
 State: x = (q, q̇) with ẋ = (q̇, θ̈) at acceleration level; x = q with ẋ = θ̇ at velocity
-level. Integrators: fixed-step classical RK4, or scipy's ``solve_ivp`` (adaptive, RK45 or
-DOP853) between sample times.
+level. Integrators: fixed-step classical RK4, or scipy's adaptive steppers (those of
+``solve_ivp``: RK45, DOP853, RK23), driven one accepted step at a time.
 
 Every accepted step is checked (:class:`~toolkit.simulation.monitor.StepMonitor`): finite,
 joint speeds bounded, joints inside their limits, every potential inside its domain, and
@@ -24,7 +24,7 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853, RK23, RK45
 
 from toolkit.errors import InputError, ToolkitError
 from toolkit.potentials.base import Potential, PotentialDomainError
@@ -73,6 +73,10 @@ class SimulationSettings:
             raise InputError(f"method must be RK45, DOP853 or RK23, got {self.method!r}")
         if self.samples < 1 or self.max_halvings < 0:
             raise InputError("samples must be >= 1 and max_halvings >= 0")
+
+
+#: scipy's adaptive steppers (those of ``solve_ivp``) by name.
+_STEPPERS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23}
 
 
 class _StageError(Exception):
@@ -177,6 +181,7 @@ class Simulator:
         self, t: float, x: np.ndarray, dx: np.ndarray, h: float, depth: int = 0
     ) -> tuple[np.ndarray, np.ndarray]:
         """One RK4 step from (x, ẋ) at t, halved on failure: the new (x, ẋ)."""
+        log = self.monitor.collisions.copy()
         try:
             candidate = self._rk4(t, x, h, dx)
             status, derivative = self._check(t + h, candidate)
@@ -186,36 +191,53 @@ class Simulator:
             self.steps += 1
             return candidate, derivative
         if depth >= self.settings.max_halvings:
-            raise _StopError(status)
+            raise _StopError(status)  # the log keeps what stopped the run
+        self.monitor.collisions = log  # a rejected candidate's collisions do not count
         self.rejected += 1
         middle, middle_dx = self._advance_rk4(t, x, dx, 0.5 * h, depth + 1)
         return self._advance_rk4(t + 0.5 * h, middle, middle_dx, 0.5 * h, depth + 1)
 
     def _advance_adaptive(self, t0: float, t1: float, x: np.ndarray) -> np.ndarray:
+        """Integrate from t0 to t1 with scipy's adaptive stepper, checking every step.
+
+        The stepper is the one behind ``solve_ivp`` (RK45, DOP853 or RK23), driven one
+        accepted step at a time so that each step's state is checked. When a step fails,
+        the interval is integrated again from t0 with half the largest step.
+        """
         max_step = min(self.settings.dt, t1 - t0)
         status: SimulationStatus | None = None
+        stepper = _STEPPERS[self.settings.method]
         for attempt in range(self.settings.max_halvings + 1):
+            log = self.monitor.collisions.copy()
             try:
-                solution = solve_ivp(
+                solver = stepper(
                     self._derivative,
-                    (t0, t1),
+                    t0,
                     x,
-                    method=self.settings.method,
+                    t1,
+                    max_step=max_step,
                     rtol=self.settings.rtol,
                     atol=self.settings.atol,
-                    max_step=max_step,
                 )
-                if not solution.success:
-                    status = SimulationStatus("failed", f"solve_ivp: {solution.message}", t0)
-                else:
-                    candidate = solution.y[:, -1]
-                    status, _ = self._check(t1, candidate)
-                    if status is None:
-                        self.steps += len(solution.t) - 1
-                        return candidate
+                steps = 0
+                while solver.status == "running":
+                    message = solver.step()
+                    if solver.status == "failed":
+                        status = SimulationStatus(
+                            "failed", f"{self.settings.method}: {message}", solver.t
+                        )
+                        break
+                    status, _ = self._check(solver.t, solver.y)
+                    if status is not None:
+                        break
+                    steps += 1
+                if status is None:
+                    self.steps += steps
+                    return np.array(solver.y)
             except _StageError as failure:
                 status = failure.status
             if attempt < self.settings.max_halvings:
+                self.monitor.collisions = log  # forget what the abandoned attempt saw
                 self.rejected += 1
                 max_step *= 0.5
         raise _StopError(status or SimulationStatus("failed", "adaptive step failed", t0))
@@ -256,7 +278,7 @@ class Simulator:
         start = time.perf_counter()
         records: list[dict[str, object]] = [self._record(0.0)]
         sample_dt = settings.duration / settings.samples
-        steps_per_sample = max(1, round(sample_dt / settings.dt))
+        steps_per_sample = max(1, math.ceil(sample_dt / settings.dt - 1e-9))
         h = sample_dt / steps_per_sample
         status = SimulationStatus("completed", "", settings.duration)
         t = 0.0
