@@ -154,7 +154,8 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
             m = r.metrics
             along = ", ".join(f"{w:.3f}" for w in m["manipulability_max_along_line"].values())
             lines.append(
-                f"- **{r.name}**: w from {m['manipulability_min']:.3f} to "
+                f"- **{r.name}**: w starts at {m['manipulability_curve']['0']:.3f}, falls to "
+                f"{m['manipulability_min']:.3f} at its lowest and ends at "
                 f"{m['manipulability_final']:.3f} m²; after the first 10 %, w / (largest w "
                 f"reachable with the tip on the line) lies in "
                 f"[{m['manipulability_ratio_min_after_settling']:.2f}, "
