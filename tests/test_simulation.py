@@ -249,3 +249,10 @@ def test_result_round_trip_and_atomic_save(tmp_path: Path) -> None:
     (tmp_path / "bad.npz").write_bytes(b"not a zip")
     with pytest.raises(ResultFileError):
         SimulationResult.load(tmp_path / "bad.npz")
+
+
+def test_settings_refuse_a_run_that_would_never_end() -> None:
+    with pytest.raises(InputError, match="would take"):
+        SimulationSettings(1.0, dt=1e-12)
+    with pytest.raises(InputError, match="dt must be"):
+        SimulationSettings(1.0, dt=2.0)

@@ -34,6 +34,10 @@ from toolkit.simulation.result import SimulationResult, SimulationStatus
 from toolkit.trajectories.straight_line import StraightLine
 
 
+#: Most integration steps a run may ask for (duration / dt).
+MAX_STEPS = 10_000_000
+
+
 @dataclass(frozen=True)
 class SimulationSettings:
     """How to integrate.
@@ -67,6 +71,11 @@ class SimulationSettings:
             raise InputError(f"duration must be positive, got {self.duration!r}")
         if not (math.isfinite(self.dt) and 0 < self.dt <= self.duration):
             raise InputError(f"dt must be in (0, duration], got {self.dt!r}")
+        if self.duration / self.dt > MAX_STEPS:
+            raise InputError(
+                f"dt = {self.dt!r} would take {self.duration / self.dt:.3g} steps over the "
+                f"duration {self.duration!r}; at most {MAX_STEPS:.0e} are allowed"
+            )
         if self.integrator not in ("rk4", "adaptive"):
             raise InputError(f"integrator must be 'rk4' or 'adaptive', got {self.integrator!r}")
         if self.method not in ("RK45", "DOP853", "RK23"):
