@@ -33,7 +33,6 @@ from toolkit.simulation.monitor import StepMonitor
 from toolkit.simulation.result import SimulationResult, SimulationStatus
 from toolkit.trajectories.straight_line import StraightLine
 
-
 #: Most integration steps a run may ask for (duration / dt).
 MAX_STEPS = 10_000_000
 
