@@ -28,7 +28,11 @@ def _cube_stl(half: float) -> str:
     ]
     facets = ""
     for a, b, c in faces:
-        facets += "facet normal 0 0 0\n outer loop\n"
+        u = [v[b][k] - v[a][k] for k in range(3)]
+        w = [v[c][k] - v[a][k] for k in range(3)]
+        n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
+        size = sum(x * x for x in n) ** 0.5
+        facets += f"facet normal {n[0] / size} {n[1] / size} {n[2] / size}\n outer loop\n"
         for i in (a, b, c):
             facets += f"  vertex {v[i][0]} {v[i][1]} {v[i][2]}\n"
         facets += " endloop\nendfacet\n"

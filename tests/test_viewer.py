@@ -158,3 +158,32 @@ def test_view_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     )
     assert out.stat().st_size > 0 and "wrote" in capsys.readouterr().out
     assert main(["view", "arm3", "--q", "1,2", "--out", str(out)]) == 2
+
+
+def test_meshes_and_any_plane_normal(tmp_path: Path) -> None:
+    """The pendulum rotates about x and is drawn from its STL meshes."""
+    from toolkit.viewer import SceneBuilder
+
+    from .pendulum import write_pendulum
+
+    model = toolkit.load(write_pendulum(tmp_path), package_dirs=[tmp_path])
+    builder = SceneBuilder(model)
+    builder.add_arm(np.array([0.3, -0.4]))
+    builder.add_camera()
+    geometries = [
+        c["object"]["geometries"][0] for c in builder.commands if c["type"] == "set_object"
+    ]
+    assert len(geometries) == 3 and all(
+        g["type"] == "_meshfile" and g["format"] == "stl" for g in geometries
+    )
+    scene_pose = next(
+        c for c in builder.commands if c["type"] == "set_transform" and c["path"] == "/scene"
+    )
+    turn = np.array(scene_pose["matrix"]).reshape(4, 4).T[:3, :3]
+    assert np.allclose(turn @ model.plane.normal, [1, 0, 0])  # the normal faces the camera
+    page = export_view(model, tmp_path / "pendulum.html", [0.3, -0.4])
+    png = tmp_path / "pendulum.png"
+    run_page(page, 3000, screenshot=png)
+    image = imread(png)[..., :3]
+    background_varies = np.ptp(image[:, :, 2]) > 0.1
+    assert background_varies and np.sum(np.abs(image - image[5:6, 5:6]).max(axis=2) > 0.3) > 100
