@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -294,3 +295,34 @@ def test_report_rendering(tmp_path: Path) -> None:
     text = render(rows, 1.0, 1)
     assert text.count("| mine |") == 2 and "### mine — clearance" in text
     assert "runs/mine-thesis/arm.png" in text
+
+
+def test_a_scenario_with_its_own_urdf(tmp_path: Path) -> None:
+    from .pendulum import write_pendulum
+
+    urdf = write_pendulum(tmp_path / "robots")
+    text = f"""
+name = "pendulum"
+[arm]
+urdf = "{urdf.relative_to(tmp_path).as_posix()}"
+tip = "hand"
+q0_deg = [20, -30]
+[trajectory]
+start = [0.5, 0.4]
+end = [0.4, 0.4]
+duration = 1.0
+[control]
+level = "velocity"
+[sim]
+dt = 0.01
+samples = 20
+"""
+    path = tmp_path / "pendulum.toml"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the meshes resolve from the URDF's own package
+        setup = build(load_scenario(path))
+    assert setup.model.tip_link == "hand" and setup.model.dof == 2
+    assert setup.model.visual_model is not None
+    result = setup.simulator.run(setup.q0)
+    assert result.status.completed

@@ -23,6 +23,8 @@ LOGGER = logging.getLogger(__name__)
 
 #: Limit written into Pinocchio's model for a continuous joint [rad] (read as unbounded).
 _UNBOUNDED = 1.0e6
+#: How many ancestor folders of a URDF file are searched for package:// URIs.
+_PACKAGE_ANCESTORS = 4
 #: Relative tolerance of the mass cross-check between the file and Pinocchio.
 _MASS_RTOL = 1e-9
 
@@ -130,7 +132,8 @@ def load(
     Args:
         path_or_xml: A path, or the URDF text itself (a string starting with ``<``).
         tip: The end-effector link; default: the unique leaf link.
-        package_dirs: Folders in which ``package://`` mesh URIs are resolved.
+        package_dirs: Folders in which ``package://`` mesh URIs are resolved (the URDF
+            file's nearest ancestor folders are searched too).
         gravity: Gravity in plane coordinates (e1, e2) [m/s²]; default none (the
             thesis's horizontal plane).
 
@@ -148,8 +151,11 @@ def load(
     xml = _pinocchio_xml(tree)
     full_model = _build_pinocchio(xml, tree.source)
     dirs = tuple(str(Path(d)) for d in package_dirs)
-    if isinstance(path_or_xml, (str, Path)) and tree.source != "<string>":
-        dirs = (*dirs, str(Path(tree.source).resolve().parent))
+    if tree.source != "<string>":
+        # package://pkg/... resolves in a folder holding pkg/: in the usual layout
+        # (pkg/urdf/robot.urdf) that is an ancestor of the file, so the nearest few are tried.
+        ancestors = Path(tree.source).resolve().parents
+        dirs = (*dirs, *(str(a) for a in list(ancestors)[:_PACKAGE_ANCESTORS]))
     collision = _load_geometry(full_model, xml, pin.GeometryType.COLLISION, dirs, tree.source)
     visual = _load_geometry(full_model, xml, pin.GeometryType.VISUAL, dirs, tree.source)
     locked = [full_model.getJointId(name) for name in chain.locked_joints]
