@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-from toolkit.errors import ToolkitError
+from toolkit.errors import InputError, ToolkitError
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -74,6 +74,13 @@ class Potential(Protocol):
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """What is outside the domain at the state (empty inside it)."""
         ...
+
+
+def require_gain(value: float, what: str) -> float:
+    """``value`` as a float, or :class:`InputError` naming ``what`` unless finite and >= 0."""
+    if not (np.isfinite(value) and value >= 0.0):
+        raise InputError(f"{what} must be a finite gain >= 0, got {value!r}")
+    return float(value)
 
 
 def require_domain(potential: Potential, state: Configuration) -> None:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from toolkit.errors import InputError
-from toolkit.potentials.base import Violation, require_domain
+from toolkit.potentials.base import Violation, require_domain, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -37,11 +37,9 @@ class ClearancePotential:
     variable: Literal["q", "qd"] = "q"
 
     def __init__(self, gain: float, influence: float = 0.15) -> None:
-        if not np.isfinite(gain) or gain < 0.0:
-            raise InputError(f"the clearance gain must be finite and >= 0, got {gain!r}")
         if not (np.isfinite(influence) and influence > 0.0):
             raise InputError(f"the influence distance d0 must be positive [m], got {influence!r}")
-        self.gain = float(gain)
+        self.gain = require_gain(gain, "the clearance gain η")
         self.influence = float(influence)
 
     @staticmethod

@@ -9,8 +9,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from toolkit.errors import InputError
-from toolkit.potentials.base import Violation
+from toolkit.potentials.base import Violation, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -27,9 +26,7 @@ class Dissipation:
     variable: Literal["q", "qd"] = "qd"
 
     def __init__(self, gain: float) -> None:
-        if not np.isfinite(gain) or gain < 0.0:
-            raise InputError(f"k_D must be a finite gain >= 0, got {gain!r}")
-        self.gain = float(gain)
+        self.gain = require_gain(gain, "k_D")
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """None: D is defined everywhere."""

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from toolkit.errors import InputError
-from toolkit.potentials.base import Violation, require_domain
+from toolkit.potentials.base import Violation, require_domain, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -41,10 +41,8 @@ class JointLimitPotential:
         limits = np.array(q_max, dtype=float).reshape(-1)
         if np.any(~(limits > 0.0)):
             raise InputError(f"joint limits θ_max must be positive [rad], got {limits.tolist()}")
-        if not np.isfinite(gain) or gain < 0.0:
-            raise InputError(f"k_J must be a finite gain >= 0, got {gain!r}")
         self.q_max = limits
-        self.gain = float(gain)
+        self.gain = require_gain(gain, "k_J")
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """Joints with |θ_i| >= θ_i,max."""

@@ -9,8 +9,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from toolkit.errors import InputError
-from toolkit.potentials.base import Violation
+from toolkit.potentials.base import Violation, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -27,9 +26,7 @@ class ManipulabilityPotential:
     variable: Literal["q", "qd"] = "q"
 
     def __init__(self, gain: float = 1.0) -> None:
-        if not np.isfinite(gain) or gain < 0.0:
-            raise InputError(f"the manipulability gain must be finite and >= 0, got {gain!r}")
-        self.gain = float(gain)
+        self.gain = require_gain(gain, "the manipulability gain")
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """None: w is defined everywhere (it is 0 at singular postures)."""

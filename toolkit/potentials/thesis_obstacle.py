@@ -24,7 +24,7 @@ import numpy as np
 
 from toolkit.errors import InputError
 from toolkit.obstacles.shapes import Circle, Obstacle, Rectangle
-from toolkit.potentials.base import Violation, require_domain
+from toolkit.potentials.base import Violation, require_domain, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -72,10 +72,8 @@ class ThesisObstaclePotential:
                     f"obstacle '{obstacle.name}': the thesis potential (5.15) is defined for "
                     "rectangles and circles; use the clearance potential for polygons"
                 )
-        if not np.isfinite(gain) or gain < 0.0:
-            raise InputError(f"k_o must be a finite gain >= 0, got {gain!r}")
         self.obstacles: tuple[Rectangle | Circle, ...] = active  # type: ignore[assignment]
-        self.gain = float(gain)
+        self.gain = require_gain(gain, "k_o")
 
     def contours(self, state: Configuration) -> np.ndarray:
         """C_o(p_i) for every midpoint i and active obstacle o, (n, O)."""
