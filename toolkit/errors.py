@@ -59,6 +59,38 @@ class FrameError(InputError):
     """A link or frame name that the model does not have."""
 
 
+class OutputError(ToolkitError):
+    """An output folder or file that the toolkit may not (or cannot) write into.
+
+    Raised before anything is written when the target holds files the toolkit did not
+    write, an earlier output without ``--force``, or a file changed since the toolkit wrote
+    it; and at commit time when a concurrent run got there first.
+
+    Attributes:
+        path: The folder or file concerned.
+    """
+
+    def __init__(self, message: str, path: object = None) -> None:
+        super().__init__(message)
+        self.path = path
+
+
+class StepLimitError(InputError):
+    """A run would take more integration steps than allowed (``--max-steps``).
+
+    Attributes:
+        steps: The estimated number of steps (``inf`` when it overflows).
+        seconds: The estimated wall time [s].
+        limit: The cap that was exceeded.
+    """
+
+    def __init__(self, message: str, steps: float, seconds: float, limit: int) -> None:
+        super().__init__(message)
+        self.steps = steps
+        self.seconds = seconds
+        self.limit = limit
+
+
 __all__ = [
     "ChainError",
     "ConfigurationError",
@@ -67,6 +99,8 @@ __all__ = [
     "InputError",
     "ModelMismatchError",
     "NotPlanarError",
+    "OutputError",
+    "StepLimitError",
     "ToolkitError",
     "UnsupportedJointError",
     "UrdfError",
