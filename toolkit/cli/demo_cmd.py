@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from toolkit.scenarios.report import ReportRow, default_jobs, run_all
+from toolkit.text import escape
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -14,6 +15,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser("demo", help="run every shipped scenario, write out/REPORT.md")
     parser.add_argument("--out", type=Path, default=Path("out"), help="output folder")
     parser.add_argument("--jobs", type=int, default=default_jobs(), help="processes")
+    parser.add_argument(
+        "--force", action="store_true", help="replace an earlier demo's runs and REPORT.md"
+    )
     parser.set_defaults(run=run)
 
 
@@ -23,10 +27,12 @@ def run(args: argparse.Namespace) -> int:
     def progress(done: int, total: int, row: ReportRow) -> None:
         m = row.metrics
         mark = "reproduced" if m["reproduced"] else f"not reproduced ({m['verdict']})"
-        print(f"[{done:2d}/{total}] {row.name:<9} {row.potential:<9} {m['status']:<15} {mark}")
+        line = f"[{done:2d}/{total}] {row.name:<9} {row.potential:<9} {m['status']:<15} {mark}"
+        print(escape(line))
         sys.stdout.flush()
 
-    rows = run_all(args.out, max(1, args.jobs), progress)
+    rows = run_all(args.out, max(1, args.jobs), progress, force=args.force)
     done = sum(r.metrics["reproduced"] for r in rows)
-    print(f"{done}/{len(rows)} runs reproduce the thesis's claim; report: {args.out / 'REPORT.md'}")
+    report = escape(args.out / "REPORT.md")
+    print(f"{done}/{len(rows)} runs reproduce the thesis's claim; report: {report}")
     return 0

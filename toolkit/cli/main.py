@@ -34,8 +34,10 @@ class _OneLineParser(argparse.ArgumentParser):
     """An argument parser whose errors are one line, not usage plus message."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        """Print one line and exit with :data:`EXIT_FAILURE`."""
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        """Print one line (escaped) and exit with :data:`EXIT_FAILURE`."""
+        from toolkit.text import escape
+
+        sys.stderr.write(f"{self.prog}: error: {escape(message)}\n")
         raise SystemExit(EXIT_FAILURE)
 
 
@@ -59,28 +61,93 @@ def _warning_line(
     file: object = None,
     line: str | None = None,
 ) -> None:
-    sys.stderr.write(f"warning: {message}\n")
+    from toolkit.text import escape
+
+    _say(f"warning: {escape(message)}")
+
+
+#: Exit status after SIGTERM, and after stdout's reader went away (SIGPIPE), as a Unix
+#: tool killed by the signal reports it (128 + signal number).
+EXIT_TERMINATED = 143
+EXIT_BROKEN_PIPE = 141
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that a run cleans up its staging folder."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated
+
+
+def _say(line: str) -> None:
+    """Write one line on stderr; a closed stderr is not worth a traceback."""
+    try:
+        sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+def _silence_stdout(stream: object) -> None:
+    """Point stdout's descriptor at /dev/null, so that the flush at exit cannot fail."""
+    import os
+
+    try:
+        fd = stream.fileno()  # type: ignore[attr-defined]
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    except (AttributeError, OSError, ValueError):
+        pass  # not a real file (a test's capture): nothing is flushed at exit
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; return its exit status."""
+    """Run one command; return its exit status.
+
+    While it runs, stdout and stderr escape every control character (newlines kept), so
+    no name from a file can reach the terminal raw; SIGTERM ends it like Ctrl-C (outputs
+    cleaned up, exit 143); a closed stdout (``| head -1``) ends it quietly (exit 141).
+    """
+    import signal
+    import threading
+
+    from toolkit.text import EscapingStream, escape
+
     parser = _parser()
     args = parser.parse_args(argv)
+    streams = sys.stdout, sys.stderr
+    if not isinstance(sys.stdout, EscapingStream):
+        sys.stdout = EscapingStream(sys.stdout)
+    if not isinstance(sys.stderr, EscapingStream):
+        sys.stderr = EscapingStream(sys.stderr)
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.ERROR, format="%(levelname)s: %(message)s"
     )
     warnings.showwarning = _warning_line
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return code
     except ToolkitError as error:
-        sys.stderr.write(f"error: {error}\n")
+        _say(f"error: {escape(error)}")
         return EXIT_FAILURE
+    except BrokenPipeError:  # before OSError, its base: the reader of stdout went away
+        _silence_stdout(streams[0])
+        return EXIT_BROKEN_PIPE
     except OSError as error:  # an output path that cannot be written
-        where = f": {error.filename}" if error.filename else ""
-        sys.stderr.write(f"error: {error.strerror or error}{where}\n")
+        where = f": {escape(error.filename)}" if error.filename else ""
+        _say(f"error: {escape(error.strerror or error)}{where}")
         return EXIT_FAILURE
     except KeyboardInterrupt:
-        sys.stderr.write("error: interrupted\n")
+        _say("error: interrupted")
         return 130
-    except BrokenPipeError:
-        return 0
+    except _Terminated:
+        _say("error: terminated")
+        return EXIT_TERMINATED
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
+        sys.stdout, sys.stderr = streams

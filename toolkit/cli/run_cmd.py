@@ -6,10 +6,23 @@ import argparse
 import sys
 from pathlib import Path
 
+from toolkit.scenarios.budget import estimate
+from toolkit.scenarios.registry import load_scenario
 from toolkit.scenarios.runner import run_scenario
+from toolkit.text import escape
 
 #: Exit status of a run that did not complete (a status other than "completed").
 EXIT_RUN_FAILED = 3
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -20,38 +33,66 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--potential", choices=("thesis", "clearance"), help="obstacle potential")
     parser.add_argument("--no-avoid", action="store_true", help="obstacles passive, not avoided")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--force", action="store_true", help="replace an earlier run's files in the folder"
+    )
+    parser.add_argument(
+        "--max-steps",
+        type=_positive,
+        metavar="N",
+        help="allow up to N integration steps (default 500000)",
+    )
     parser.set_defaults(run=run)
 
 
 class _Bar:
-    def __init__(self) -> None:
+    def __init__(self, label: str) -> None:
         self.shown = -1
+        self.label = escape(label)
+        # the bar's carriage return is the one control character written on purpose
+        self.stream = getattr(sys.stderr, "unescaped", sys.stderr)
 
     def __call__(self, fraction: float) -> None:
         percent = int(100 * fraction)
         if percent != self.shown:
             self.shown = percent
             filled = percent // 4
-            sys.stderr.write(f"\r[{'#' * filled}{'.' * (25 - filled)}] {percent:3d}%")
-            sys.stderr.flush()
+            self.stream.write(
+                f"\r[{'#' * filled}{'.' * (25 - filled)}] {percent:3d}% of {self.label}"
+            )
+            self.stream.flush()
 
 
 def run(args: argparse.Namespace) -> int:
     """Run, write, summarise; exit 3 with a one-line reason when the run did not complete."""
-    bar = None if args.quiet or not sys.stderr.isatty() else _Bar()
-    outcome = run_scenario(args.scenario, args.out, args.potential, args.no_avoid, progress=bar)
-    if bar is not None:
-        sys.stderr.write("\n")
+    bar = None
+    if not args.quiet and sys.stderr.isatty():
+        bar = _Bar(estimate(load_scenario(args.scenario)).describe())
+    try:
+        outcome = run_scenario(
+            args.scenario,
+            args.out,
+            args.potential,
+            args.no_avoid,
+            progress=bar,
+            force=args.force,
+            max_steps=args.max_steps,
+        )
+    finally:
+        if bar is not None and bar.shown >= 0:
+            sys.stderr.write("\n")
     m = outcome.metrics
     error = m["max_tracking_error"]
     clearance = m["min_clearance"]
     print(
-        f"{m['scenario']}: {m['status']} ({m['potential']}); max tracking error "
-        f"{'—' if error is None else f'{error:.3g} m'}; min clearance (active) "
-        f"{'—' if clearance is None else f'{clearance:.4g} m'}; collided {m['collided']}; "
-        f"verdict: {m['verdict']}; outputs in {outcome.folder}"
+        escape(
+            f"{m['scenario']}: {m['status']} ({m['potential']}); max tracking error "
+            f"{'—' if error is None else f'{error:.3g} m'}; min clearance (active) "
+            f"{'—' if clearance is None else f'{clearance:.4g} m'}; collided {m['collided']}; "
+            f"verdict: {m['verdict']}; outputs in {outcome.folder}"
+        )
     )
     if m["status"] != "completed":
-        sys.stderr.write(f"error: {outcome.result.status}\n")
+        sys.stderr.write(f"error: {escape(outcome.result.status)}\n")
         return EXIT_RUN_FAILED
     return 0

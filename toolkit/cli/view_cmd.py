@@ -9,6 +9,8 @@ import numpy as np
 
 from toolkit.cli.arguments import load_model, number_list
 from toolkit.obstacles import parse_obstacles
+from toolkit.outputs import OutputFile
+from toolkit.text import escape
 from toolkit.viewer.export import export_view
 
 
@@ -27,16 +29,22 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         help="rect:cx,cy,L,H[,angle] | circle:cx,cy,r | polygon:x1,y1,...; repeatable",
     )
     parser.add_argument("--out", type=Path, required=True, help="the .html file to write")
+    parser.add_argument(
+        "--force", action="store_true", help="replace a page this command wrote earlier"
+    )
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Load, build the scene, write the page whole or not at all."""
+    """Load, build the scene, write the page whole or not at all, only where we may."""
     model = load_model(args.urdf, args.tip, args.package_dir)
     q = number_list(args.q, "--q", model.dof, args.deg)
     if args.deg:
         revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
         q = np.where(revolute, q, number_list(args.q, "--q", model.dof))
-    path = export_view(model, args.out, q, parse_obstacles(args.obstacle, args.deg))
-    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    obstacles = parse_obstacles(args.obstacle, args.deg)
+    with OutputFile(args.out, args.force) as output:
+        export_view(model, output.staging, q, obstacles)
+        path = output.commit()
+    print(escape(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)"))
     return 0

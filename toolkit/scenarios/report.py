@@ -11,9 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from toolkit.io_utils import write_text_atomic
+from toolkit.outputs import check_file, check_folder, write_file
 from toolkit.scenarios.registry import load_scenario, shipped_names
-from toolkit.scenarios.runner import run_scenario
+from toolkit.scenarios.runner import RUN_FILES, run_scenario
 
 
 @dataclass(frozen=True)
@@ -38,10 +38,10 @@ def plan() -> list[tuple[str, str]]:
     return pairs
 
 
-def _run(job: tuple[str, str, str]) -> ReportRow:
-    name, potential, out = job
+def _run(job: tuple[str, str, str, bool]) -> ReportRow:
+    name, potential, out, force = job
     folder = Path(out) / "runs" / f"{name}-{potential}"
-    outcome = run_scenario(name, folder, None if potential == "none" else potential)
+    outcome = run_scenario(name, folder, None if potential == "none" else potential, force=force)
     scenario = outcome.setup.scenario
     return ReportRow(
         name, potential, f"runs/{name}-{potential}", scenario.claim, scenario.notes, outcome.metrics
@@ -49,11 +49,21 @@ def _run(job: tuple[str, str, str]) -> ReportRow:
 
 
 def run_all(
-    out: Path, jobs: int = 2, progress: Callable[[int, int, ReportRow], None] | None = None
+    out: Path,
+    jobs: int = 2,
+    progress: Callable[[int, int, ReportRow], None] | None = None,
+    force: bool = False,
 ) -> list[ReportRow]:
-    """Run every pair of :func:`plan` (in ``jobs`` processes) and write the report."""
+    """Run every pair of :func:`plan` (in ``jobs`` processes) and write the report.
+
+    Every run folder and ``REPORT.md`` is checked first (:mod:`toolkit.outputs`): nothing
+    runs when one of them may not be written (an earlier demo's need ``force``).
+    """
     pairs = plan()
-    work = [(name, potential, str(out)) for name, potential in pairs]
+    check_file(Path(out).resolve() / "REPORT.md", force)
+    for name, potential in pairs:
+        check_folder(Path(out).resolve() / "runs" / f"{name}-{potential}", force, RUN_FILES)
+    work = [(name, potential, str(out), force) for name, potential in pairs]
     rows: list[ReportRow] = []
     start = time.perf_counter()
     if jobs > 1:
@@ -67,7 +77,8 @@ def run_all(
             rows.append(_run(job))
             if progress is not None:
                 progress(len(rows), len(work), rows[-1])
-    write_text_atomic(out / "REPORT.md", render(rows, time.perf_counter() - start, jobs))
+    text = render(rows, time.perf_counter() - start, jobs)
+    write_file(Path(out) / "REPORT.md", text.encode("utf-8"), force)
     return rows
 
 

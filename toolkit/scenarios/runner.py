@@ -3,20 +3,21 @@
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from toolkit.io_utils import write_bytes_atomic, write_text_atomic
+from toolkit.outputs import OutputFolder
+from toolkit.scenarios.budget import check_steps
 from toolkit.scenarios.build import RunSetup, build, with_overrides
 from toolkit.scenarios.figures import arm_figure, timeseries_figure
 from toolkit.scenarios.metrics import compute_metrics, verdict
 from toolkit.scenarios.registry import load_scenario
-from toolkit.scenarios.schema import ScenarioError
+from toolkit.scenarios.schema import Scenario
 from toolkit.simulation.result import SimulationResult
+from toolkit.text import slug
 from toolkit.viewer.export import export_animation
 
 
@@ -32,43 +33,13 @@ class RunOutcome:
     folder: Path
 
 
-#: A folder holding one of these is a run's output, which a new run may replace.
-_RUN_FILES = ("metrics.json", "result.npz")
+#: The files of a run's output folder (and whatever ``extra_outputs`` adds).
+RUN_FILES = ("animation.html", "arm.png", "metrics.json", "result.npz", "timeseries.png")
 
 
-def _check_output_folder(folder: Path) -> Path:
-    """The resolved output folder, refused before any simulation when it cannot be used."""
-    folder = folder.resolve()
-    if folder.exists() and not folder.is_dir():
-        raise ScenarioError(f"output folder {folder} exists and is not a folder")
-    if (
-        folder.is_dir()
-        and any(folder.iterdir())
-        and not any((folder / name).exists() for name in _RUN_FILES)
-    ):
-        raise ScenarioError(
-            f"output folder {folder} holds files that are not a run's; choose another --out"
-        )
-    parent = folder.parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir():
-        raise ScenarioError(f"cannot create the output folder {folder}: {parent} is a file")
-    return folder
-
-
-def _replace_folder(staging: Path, folder: Path) -> None:
-    """Move ``staging`` to ``folder``, replacing an older one only once the new is whole."""
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    old = None
-    if folder.exists():
-        old = folder.with_name(f".{folder.name}.old")
-        if old.exists():
-            shutil.rmtree(old)
-        folder.rename(old)
-    staging.rename(folder)
-    if old is not None:
-        shutil.rmtree(old)
+def default_folder(scenario: Scenario) -> Path:
+    """``out/<slug of the name>``: a scenario's name is a name, never a path."""
+    return Path("out") / slug(scenario.name)
 
 
 def run_scenario(
@@ -78,27 +49,50 @@ def run_scenario(
     no_avoid: bool = False,
     progress: Callable[[float], None] | None = None,
     extra_outputs: Callable[[RunSetup, SimulationResult, Path], None] | None = None,
+    *,
+    force: bool = False,
+    max_steps: int | None = None,
 ) -> RunOutcome:
-    """Simulate a scenario and write its outputs into ``out`` (default ``out/NAME``).
+    """Simulate a scenario and write its outputs into ``out`` (default ``out/<slug of NAME>``).
 
     Outputs: ``metrics.json``, ``result.npz``, ``arm.png``, ``timeseries.png``,
-    ``animation.html`` (the run in meshcat, self-contained) and whatever
-    ``extra_outputs`` adds. They are written into a staging folder beside ``out`` and moved
-    into place together, so ``out`` holds a whole run or the previous one, never a part.
+    ``animation.html`` (the run in meshcat, self-contained) and whatever ``extra_outputs``
+    adds (plain files), with the marker listing them (:mod:`toolkit.outputs`). ``out`` must be
+    new, empty, or an earlier run's folder and ``force`` given; only the files of that run
+    are replaced, and ``out`` holds the whole new run, or is left as it was.
+
+    Args:
+        name_or_file: A shipped scenario's name or a scenario file.
+        out: The output folder (default ``out/<slug of the scenario's name>``).
+        potential: Overrides ``[control].potential``.
+        no_avoid: Every obstacle passive.
+        progress: Called with the fraction of the run done.
+        extra_outputs: Writes more files into the staging folder it is given.
+        force: Replace an earlier run's files in ``out``.
+        max_steps: Cap on the integration steps (default
+            :data:`~toolkit.scenarios.budget.DEFAULT_MAX_STEPS`).
+
+    Raises:
+        ScenarioError: A bad scenario (before anything is written).
+        StepLimitError: The run would take more than ``max_steps`` steps (before anything
+            is built).
+        OutputError: ``out`` may not be written into (before simulating), or another run
+            committed there meanwhile.
     """
     scenario = with_overrides(load_scenario(name_or_file), potential, no_avoid)
-    folder = _check_output_folder(Path(out) if out is not None else Path("out") / scenario.name)
+    check_steps(scenario, max_steps)
     setup = build(scenario)
-    result = setup.simulator.run(
-        setup.q0, setup.qd0, progress=progress, metadata={"scenario": scenario.name}
-    )
-    metrics = compute_metrics(setup, result)
-    reproduced, why = verdict(setup, metrics)
-    metrics["reproduced"] = reproduced
-    metrics["verdict"] = why
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
-    try:
+    with OutputFolder(
+        Path(out) if out is not None else default_folder(scenario), force, RUN_FILES, "run"
+    ) as output:
+        result = setup.simulator.run(
+            setup.q0, setup.qd0, progress=progress, metadata={"scenario": scenario.name}
+        )
+        metrics = compute_metrics(setup, result)
+        reproduced, why = verdict(setup, metrics)
+        metrics["reproduced"] = reproduced
+        metrics["verdict"] = why
+        staging = output.staging
         result.save(staging / "result.npz")
         write_text_atomic(staging / "metrics.json", json.dumps(metrics, indent=2) + "\n")
         write_bytes_atomic(staging / "arm.png", arm_figure(setup, result))
@@ -112,8 +106,5 @@ def run_scenario(
         )
         if extra_outputs is not None:
             extra_outputs(setup, result, staging)
-        _replace_folder(staging, folder)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return RunOutcome(setup, result, metrics, reproduced, why, folder)
+        output.commit()
+    return RunOutcome(setup, result, metrics, reproduced, why, output.folder)

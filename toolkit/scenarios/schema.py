@@ -135,6 +135,18 @@ def _number(
 #: Largest number of recorded samples a scenario may ask for.
 MAX_SAMPLES = 100_000
 
+#: Range of ``[trajectory].duration`` and ``[sim].dt`` [time unit]: outside it, T² and 1/T²
+#: of the cubic profile (4.24) leave the range of double precision (OverflowError, 1/0).
+TIME_RANGE = (1e-9, 1e9)
+
+
+def _time(table: dict[str, Any], key: str, where: str, default: float | None = None) -> float:
+    value = _number(table, key, where, True, default)
+    low, high = TIME_RANGE
+    if not low <= value <= high:
+        raise ScenarioError(f"{where}.{key} = {value!r} is outside [{low:g}, {high:g}]")
+    return value
+
 
 def _count(table: dict[str, Any], key: str, where: str, default: int) -> int:
     value = table.get(key, default)
@@ -265,10 +277,11 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
     arm_checked["link_radius"] = _number(arm, "link_radius", "[arm]", True, 0.02)
     trajectory = _table(data, "trajectory")
     _unknown(trajectory, _TRAJECTORY, "[trajectory]")
+    duration = _time(trajectory, "duration", "[trajectory]")
     trajectory_checked = {
         "start": _numbers(trajectory, "start", "[trajectory]", 2),
         "end": _numbers(trajectory, "end", "[trajectory]", 2),
-        "duration": _number(trajectory, "duration", "[trajectory]", True),
+        "duration": duration,
         "profile": _choice(trajectory, "profile", "[trajectory]", ("cubic", "linear"), "cubic"),
     }
     entries = data.get("obstacles", [])
@@ -315,10 +328,15 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         control_checked[key] = _number(control, key, "[control]", True)
     sim = _table(data, "sim", required=False)
     _unknown(sim, _SIM, "[sim]")
+    dt = _time(sim, "dt", "[sim]", 1e-3)
+    if dt > duration:
+        raise ScenarioError(
+            f"[sim].dt = {dt!r} is longer than [trajectory].duration = {duration!r}"
+        )
     sim_checked = {
         "integrator": _choice(sim, "integrator", "[sim]", ("rk4", "adaptive"), "rk4"),
         "method": _choice(sim, "method", "[sim]", ("RK45", "DOP853", "RK23"), "RK45"),
-        "dt": _number(sim, "dt", "[sim]", True, 1e-3),
+        "dt": dt,
         "samples": _count(sim, "samples", "[sim]", 400),
         "rtol": _number(sim, "rtol", "[sim]", True, 1e-7),
         "atol": _number(sim, "atol", "[sim]", True, 1e-9),
