@@ -163,7 +163,14 @@ def test_a_user_scenario_runs_end_to_end(tmp_path: Path) -> None:
     path.write_text(MINIMAL)
     outcome = run_scenario(path, tmp_path / "out")
     files = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert files == ["animation.html", "arm.png", "metrics.json", "result.npz", "timeseries.png"]
+    assert files == [
+        ".planar-toolkit-output.json",
+        "animation.html",
+        "arm.png",
+        "metrics.json",
+        "result.npz",
+        "timeseries.png",
+    ]
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     for key in (
         "scenario",
@@ -260,7 +267,7 @@ def test_output_folders_are_checked_before_simulating(
     keep.mkdir()
     (keep / "precious.txt").write_text("do not delete")
     assert main(["run", str(scenario), "--out", str(keep), "--quiet"]) == 2
-    assert (keep / "precious.txt").exists() and "not a run's" in capsys.readouterr().err
+    assert (keep / "precious.txt").exists() and "not the toolkit's" in capsys.readouterr().err
     afile = tmp_path / "afile"
     afile.write_text("x")
     assert main(["run", str(scenario), "--out", str(afile / "sub"), "--quiet"]) == 2

@@ -120,7 +120,8 @@ def _check_parents(path: Path) -> None:
     while _lstat(parent) is None and parent != parent.parent:
         parent = parent.parent
     if not parent.is_dir():
-        raise OutputError(f"cannot create {path}: {parent} is not a folder", path)
+        kind = "a file" if parent.is_file() else "not a folder"
+        raise OutputError(f"cannot create {path}: {parent} is {kind}", path)
 
 
 def _make_folders(folder: Path) -> list[Path]:
@@ -338,6 +339,17 @@ def _new_staging(folder: Path) -> tuple[Path, int]:
     return staging, fd
 
 
+def _writable_staging(folder: Path) -> tuple[Path, int]:
+    """:func:`_new_staging`, with a folder we cannot write into refused in one line."""
+    try:
+        return _new_staging(folder)
+    except OSError as error:
+        raise OutputError(
+            f"cannot write into {folder} ({error.strerror or error}); nothing was written",
+            folder,
+        ) from None
+
+
 def _discard_staging(staging: Path) -> None:
     """Remove a staging folder of ours: its regular files, then the folder if empty."""
     if not (staging / _STAGING_TAG).is_file():
@@ -484,7 +496,7 @@ class OutputFolder:
             with _locked(self.folder):
                 recover(self.folder)
                 check_folder(self.folder, self.force, self.names)
-                self._staging, self._fd = _new_staging(self.folder)
+                self._staging, self._fd = _writable_staging(self.folder)
         except BaseException:
             _remove_empty(self._created)
             raise
@@ -651,7 +663,7 @@ class _ParentFolder(OutputFolder):
         try:
             with _locked(self.folder):
                 recover(self.folder)
-                self._staging, self._fd = _new_staging(self.folder)
+                self._staging, self._fd = _writable_staging(self.folder)
         except BaseException:
             _remove_empty(self._created)
             raise
