@@ -6,8 +6,6 @@ import hashlib
 import json
 import os
 import stat
-import subprocess
-import sys
 from pathlib import Path
 
 from toolkit.outputs import MARKER, STAGING_PREFIX
@@ -81,21 +79,3 @@ def run_files(folder: Path) -> dict[str, str] | None:
     for name, digest in files.items():
         assert hashlib.sha256((folder / name).read_bytes()).hexdigest() == digest, name
     return files
-
-
-def toolkit_cli(
-    *args: str, cwd: Path | None = None, **kwargs: object
-) -> subprocess.CompletedProcess[str]:
-    """``python -m toolkit ARGS`` in a fresh process (``env`` adds to the environment)."""
-    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT))
-    env.update(kwargs.pop("env", {}))  # type: ignore[call-overload]
-    return subprocess.run(
-        [sys.executable, "-m", "toolkit", *args],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        cwd=cwd,
-        env=env,
-        check=False,
-        **kwargs,  # type: ignore[arg-type]
-    )

@@ -11,10 +11,8 @@ import signal
 import stat
 import subprocess
 import sys
-import tempfile
 import time
 import unicodedata
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -29,7 +27,7 @@ from toolkit.scenarios.budget import DEFAULT_MAX_STEPS, SECONDS_PER_STEP, check_
 from toolkit.scenarios.runner import RUN_FILES
 from toolkit.text import MAX_SLUG_LENGTH, escape, slug
 
-from .outputs_helpers import ROOT, TINY, run_files, snapshot, tiny, toolkit_cli
+from .outputs_helpers import ROOT, TINY, run_files, snapshot, tiny
 
 ESCAPED = {"Cc", "Cf", "Cs", "Zl", "Zp"}
 
@@ -447,42 +445,30 @@ def test_every_shipped_scenario_is_under_the_default_cap() -> None:
 # --- smaller: read-only folders, concurrent runs, killed runs, closed pipes -----------------
 
 
-@pytest.fixture
-def shared_tmp() -> Iterator[Path]:
-    """A folder under /tmp that another user may enter (tmp_path's parents are private)."""
-    folder = Path(tempfile.mkdtemp(prefix="outputs-test-"))
-    os.chmod(folder, 0o755)
-    try:
-        yield folder
-    finally:
-        shutil.rmtree(folder)
-
-
-def test_a_read_only_folder_with_an_earlier_run(shared_tmp: Path) -> None:
-    """A real read-only folder: as root, the second run is made by ``nobody``."""
-    scenario = tiny(shared_tmp)
-    out = shared_tmp / "run"
+def test_a_read_only_folder_with_an_earlier_run(tmp_path: Path) -> None:
+    """A real read-only folder (as root, the run drops the capability to ignore modes)."""
+    scenario = tiny(tmp_path)
+    out = tmp_path / "run"
     run_scenario(scenario, out)
-    cache = shared_tmp / "mpl"
-    cache.mkdir(mode=0o777)
-    os.chmod(cache, 0o777)
-    if os.geteuid() == 0:
-        user = {"user": 65534, "group": 65534}
-    else:
-        os.chmod(out, 0o555)
-        user = {}
-    before = snapshot(shared_tmp)
-    result = toolkit_cli(
-        "run", str(scenario), "--out", str(out), "--quiet", "--force",
-        cwd=shared_tmp, env={"MPLCONFIGDIR": str(cache), "HOME": str(cache), "XDG_CACHE_HOME": str(cache)},
-        **user,
-    )  # fmt: skip
-    os.chmod(out, 0o755)
+    os.chmod(out, 0o555)
+    before = snapshot(tmp_path)
+    drop = ["setpriv", "--bounding-set=-dac_override,-dac_read_search", "--"]
+    command = [sys.executable, "-m", "toolkit", "run", str(scenario), "--out", str(out)]
+    try:
+        result = subprocess.run(
+            [*(drop if os.geteuid() == 0 else []), *command, "--quiet", "--force"],
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env=dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT)),
+            check=False,
+        )
+    finally:
+        os.chmod(out, 0o755)
     assert result.returncode == 2, result.stderr
     _one_error_line(result.stderr)
     assert "cannot write into" in result.stderr and "ermission denied" in result.stderr
-    after = {k: v for k, v in snapshot(shared_tmp).items() if not k.startswith("mpl")}
-    assert after == {k: v for k, v in before.items() if not k.startswith("mpl")}
+    assert snapshot(tmp_path) == {**before, "run": ("dir", b"", 0o755)}
 
 
 def _start(*args: str, cwd: Path) -> subprocess.Popen[str]:
