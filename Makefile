@@ -44,7 +44,7 @@ bench: setup
 	$(BIN)/python -m toolkit bench
 
 demo: urdf validate
-	$(BIN)/python -m toolkit demo --out out
+	$(BIN)/python -m toolkit demo --out out --force
 
 notebooks: setup
 	$(BIN)/python notebooks/run_notebooks.py --html out/notebooks notebooks/*.ipynb

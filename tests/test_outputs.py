@@ -688,3 +688,9 @@ def test_builds_are_unchanged_for_shipped_scenarios() -> None:
 
     for name in shipped_names():
         build(load_scenario(name))
+
+
+def test_the_readme_examples_of_slugs() -> None:
+    assert slug("../../x") == "x-9cdf6a50"
+    assert slug("/an/absolute/victim") == "an_absolute_victim-8ede3d31"
+    assert slug("fig5_5") == "fig5_5"
