@@ -694,3 +694,18 @@ def test_the_readme_examples_of_slugs() -> None:
     assert slug("../../x") == "x-9cdf6a50"
     assert slug("/an/absolute/victim") == "an_absolute_victim-8ede3d31"
     assert slug("fig5_5") == "fig5_5"
+
+
+def test_a_folder_named_like_a_staging_folder_is_ours_only_when_tagged(tmp_path: Path) -> None:
+    scenario = tiny(tmp_path)
+    out = tmp_path / "o"
+    fake = out / f"{STAGING_PREFIX}of-the-user"
+    fake.mkdir(parents=True)
+    (fake / "x.txt").write_text("the user's")
+    before = snapshot(tmp_path)
+    with pytest.raises(OutputError, match="not the toolkit's"):
+        run_scenario(scenario, out, force=True)
+    assert snapshot(tmp_path) == before
+    (fake / "x.txt").unlink()  # empty now, as after a kill between mkdir and tag
+    run_scenario(scenario, out)
+    assert not fake.exists() and run_files(out) is not None

@@ -243,10 +243,18 @@ class FolderState:
 
 
 def _is_staging(folder: Path, name: str) -> bool:
+    """Whether ``folder/name`` is a staging folder of ours.
+
+    It is when named so and tagged inside, or empty (killed between creation and tag).
+    """
     if not name.startswith(STAGING_PREFIX):
         return False
-    info = _lstat(folder / name)
-    return info is not None and stat.S_ISDIR(info.st_mode)
+    path = folder / name
+    info = _lstat(path)
+    if info is None or not stat.S_ISDIR(info.st_mode):
+        return False
+    tag = _lstat(path / _STAGING_TAG)
+    return (tag is not None and stat.S_ISREG(tag.st_mode)) or not os.listdir(path)
 
 
 def inspect_folder(folder: Path) -> FolderState:
@@ -354,7 +362,7 @@ def _discard_staging(staging: Path) -> None:
     """Remove a staging folder of ours: its regular files, then the folder if empty."""
     if not (staging / _STAGING_TAG).is_file():
         with contextlib.suppress(OSError):
-            os.rmdir(staging)  # created, then killed before its tag: empty
+            os.rmdir(staging)  # untagged: removed only when empty, else left alone
         return
     for entry in os.listdir(staging):
         path = staging / entry
@@ -440,7 +448,7 @@ def recover(folder: Path) -> None:
         staging = folder / entry
         if not _is_staging(folder, entry) or not _is_stale(staging):
             continue
-        if (staging / MARKER).is_file() and (staging / _STAGING_TAG).is_file():
+        if (staging / MARKER).is_file():
             state = inspect_folder(folder)
             logger.info("completing the commit of a killed run in %s", folder)
             _apply(staging, folder, state.files if state.kind == "ours" else {})
