@@ -311,10 +311,14 @@ def check_folder(
             folder,
         )
     if not force:
-        when = "was written by another run while this one ran" if concurrent else "holds"
+        held = (
+            f"received the {state.what} of another process while this one ran"
+            if concurrent
+            else f"holds an earlier {state.what} of the toolkit"
+        )
         raise OutputError(
-            f"{folder} {when} an earlier {state.what} of the toolkit; pass --force to replace "
-            "its files (only those: files you added stay), or choose another --out",
+            f"{folder} {held}; pass --force to replace its files (only those: files you "
+            "added stay), or choose another --out",
             folder,
         )
     for name, owned in state.files.items():
