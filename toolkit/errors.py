@@ -72,3 +72,36 @@ __all__ = [
     "UrdfError",
     "UrdfSyntaxError",
 ]
+
+
+class AmbiguousTipError(ChainError):
+    """Several leaf links and no tip named: the end effector must be named.
+
+    Attributes:
+        leaves: Every leaf link, sorted.
+        planar_leaves: The leaves whose chain from the root is planar.
+    """
+
+    def __init__(
+        self,
+        leaves: tuple[str, ...],
+        planar_leaves: tuple[str, ...],
+        source: str = "<string>",
+        option: str = "tip=",
+    ) -> None:
+        shown = ", ".join(leaves[:10]) + (
+            f" and {len(leaves) - 10} more" if len(leaves) > 10 else ""
+        )
+        hint = ""
+        if planar_leaves and len(planar_leaves) < len(leaves):
+            hint = f" (planar chains end at {', '.join(planar_leaves[:10])})"
+        super().__init__(
+            f"{len(leaves)} leaf links ({shown}) and no tip named; "
+            f"name the end effector with {option}{hint}",
+            source,
+        )
+        self.leaves = leaves
+        self.planar_leaves = planar_leaves
+
+
+__all__ += ["AmbiguousTipError"]

@@ -248,7 +248,10 @@ class CollisionScene:
         if n_obstacles:
             world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
             J6 = np.array(
-                [pin.getJointJacobian(model, model_data, c.joint_id, world) for c in self.capsules]
+                [
+                    pin.getJointJacobian(model, model_data, c.joint_id, world).reshape(6, -1)
+                    for c in self.capsules
+                ]  # reshape: a 1-D array when nv = 1
             )
             origins = np.array([model_data.oMi[c.joint_id].translation for c in self.capsules])
             moment = cross(p1 - origins[:, None, :], normal)

@@ -138,7 +138,8 @@ class Configuration:
         Returns:
             (2, n) [m/rad], or (3, n) with the orientation row [rad/rad].
         """
-        J6 = pin.getFrameJacobian(self.model.model, self.data, frame_id, _WORLD)
+        # reshape: Pinocchio's bindings return a 1-D array when nv = 1
+        J6 = pin.getFrameJacobian(self.model.model, self.data, frame_id, _WORLD).reshape(6, -1)
         offset = self.data.oMf[frame_id].rotation @ np.asarray(point, dtype=float)
         linear = point_jacobian_from_frame(J6, offset)
         plane = self.model.plane
@@ -245,8 +246,12 @@ class Configuration:
 
     @cached_property
     def manipulability(self) -> float:
-        """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²]."""
-        return float(np.prod(self._tip_singular_values[1]))
+        """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²].
+
+        w = σ₁σ₂; for n = 1, J₁J₁ᵀ has rank 1 and w = 0.
+        """
+        sigma = self._tip_singular_values[1]
+        return float(np.prod(sigma)) if sigma.size == 2 else 0.0
 
     @cached_property
     def _tip_singular_values(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -270,6 +275,8 @@ class Configuration:
         U, sigma, Vt = self._tip_singular_values
         dJ = self.tip_jacobian_derivative
         gradient = np.zeros(self.model.dof)
+        if sigma.size < 2:  # n = 1: w = 0 for every q
+            return gradient
         for i in range(sigma.size):
             others = float(np.prod(np.delete(sigma, i)))
             gradient += others * np.einsum("a,akb,b->k", U[:, i], dJ.transpose(0, 2, 1), Vt[i])

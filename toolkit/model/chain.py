@@ -8,12 +8,25 @@ zero) is merged into that link's body, as Pinocchio does.
 
 from __future__ import annotations
 
+import logging
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from toolkit.errors import ChainError, InertialError
+from toolkit.errors import (
+    AmbiguousTipError,
+    ChainError,
+    InertialError,
+    NotPlanarError,
+    UnsupportedJointError,
+)
+from toolkit.model.dialects import InertialWarning
 from toolkit.model.urdf_tree import MOVABLE_TYPES, UrdfJoint, UrdfTree
+
+LOGGER = logging.getLogger(__name__)
+#: Largest |sin| of the angle between two axes that still counts as parallel.
+PARALLEL_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -107,27 +120,87 @@ def _path_to(tree: UrdfTree, root: str, tip: str) -> list[UrdfJoint]:
     return path[::-1]
 
 
+def format_vector(vector: np.ndarray) -> list[float]:
+    """A vector for a message: rounded to 6 decimals, without ``-0.0``."""
+    return [float(x) + 0.0 for x in np.round(np.asarray(vector, dtype=float), 6)]
+
+
+def _parallel(a: np.ndarray, b: np.ndarray) -> bool:
+    return float(np.linalg.norm(np.cross(a, b))) < PARALLEL_TOLERANCE
+
+
+@dataclass(frozen=True)
+class _PathState:
+    """What the path from the root to a link says about planarity (one pass, see below)."""
+
+    pose: np.ndarray  # the link frame in the root frame at q = 0
+    movable: int  # movable joints on the path
+    normal: np.ndarray | None  # the first revolute axis on the path (root frame)
+    normal_joint: str
+    offence: str | None  # the first revolute axis not parallel to ``normal``
+
+
+def _path_states(tree: UrdfTree, root: str) -> dict[str, _PathState]:
+    """For every link, the planarity of its path from the root, in one linear pass."""
+    states = {root: _PathState(np.eye(4), 0, None, "", None)}
+    stack = [root]
+    while stack:
+        link = stack.pop()
+        state = states[link]
+        for joint in tree.child_joints(link):
+            frame = state.pose @ joint.origin
+            normal, normal_joint, offence = state.normal, state.normal_joint, state.offence
+            if joint.type in ("revolute", "continuous"):
+                axis = frame[:3, :3] @ joint.axis
+                if normal is None:
+                    normal, normal_joint = axis, joint.name
+                elif offence is None and not _parallel(normal, axis):
+                    offence = (
+                        f"joint '{joint.name}' axis {format_vector(axis)} (root frame) is not "
+                        f"parallel to the plane normal {format_vector(normal)} set by joint "
+                        f"'{normal_joint}'"
+                    )
+            moves = int(joint.type in MOVABLE_TYPES)
+            states[joint.child] = _PathState(
+                frame, state.movable + moves, normal, normal_joint, offence
+            )
+            stack.append(joint.child)
+    return states
+
+
 def find_tip(tree: UrdfTree, tip: str | None) -> str:
     """Return the tip link: ``tip`` when given, else the unique leaf.
 
+    With several leaves and no tip, the error says which leaves end a planar chain; when
+    none does, the robot is not planar and the error says which axis is not parallel.
+
     Raises:
-        ChainError: The named tip is not a link, or there is no unique leaf.
+        ChainError: The named tip is not a link.
+        AmbiguousTipError: Several leaves, some of them ending a planar chain.
+        NotPlanarError: Several leaves, and the chain to each one is not planar.
     """
     if tip is not None:
         if tip not in tree.links:
-            raise ChainError(
-                f"tip '{tip}' is not a link; links: {', '.join(sorted(tree.links))}", tree.source
+            names = sorted(tree.links)
+            shown = ", ".join(names[:20]) + (
+                f" and {len(names) - 20} more" if len(names) > 20 else ""
             )
+            raise ChainError(f"tip '{tip}' is not a link; links: {shown}", tree.source)
         return tip
     parents = {j.parent for j in tree.joints.values()}
     leaves = [name for name in tree.links if name not in parents]
-    if len(leaves) != 1:
-        raise ChainError(
-            f"{len(leaves)} leaf links ({', '.join(sorted(leaves))}) and no tip named; "
-            "name the end effector with tip=",
+    if len(leaves) == 1:
+        return leaves[0]
+    states = _path_states(tree, _root(tree))
+    moving = [leaf for leaf in leaves if leaf in states and states[leaf].movable > 0]
+    planar = tuple(sorted(leaf for leaf in moving if states[leaf].offence is None))
+    if moving and not planar:
+        deepest = max(moving, key=lambda leaf: states[leaf].movable)
+        raise NotPlanarError(
+            f"{states[deepest].offence} (the chain to every leaf link is non-planar)",
             tree.source,
         )
-    return leaves[0]
+    raise AmbiguousTipError(tuple(sorted(leaves)), planar, tree.source)
 
 
 def _merge_inertia(
@@ -145,6 +218,50 @@ def _merge_inertia(
     return mass, com, inertia
 
 
+def _check_mimic(tree: UrdfTree, on_path: set[str]) -> None:
+    """Refuse a ``<mimic>`` the model would get wrong (coupled joints are not modelled).
+
+    A mimic pair wholly off the chain is locked at zero like any joint off the chain;
+    that satisfies q_mimic = multiplier · q_master + offset only when the offset is 0.
+    """
+    for joint in tree.joints.values():
+        if joint.mimic is None or joint.type not in MOVABLE_TYPES:
+            continue
+        if joint.name in on_path:
+            why = "it is on the chain"
+        elif joint.mimic in on_path:
+            why = f"'{joint.mimic}' is on the chain"
+        elif joint.mimic_offset != 0.0:
+            why = f"its offset {joint.mimic_offset:g} is not 0 (locked at zero, it would break it)"
+        else:
+            continue
+        raise UnsupportedJointError(
+            f"joint '{joint.name}' <mimic> couples it to joint '{joint.mimic}' and {why}; "
+            "coupled joints are not modelled (each joint is an independent degree of freedom)",
+            tree.source,
+        )
+
+
+def _warn_welded_inertials(tree: UrdfTree, moving_links: set[str]) -> None:
+    """One warning for the unphysical inertials of links that never move."""
+    welded = [
+        name
+        for name, link in tree.links.items()
+        if name not in moving_links and link.inertial is not None and link.inertial.problem
+    ]
+    if welded:
+        first = tree.links[welded[0]].inertial
+        detail = "" if first is None else f" ({first.problem})"
+        many = len(welded) > 1
+        text = (
+            f"{tree.source}: link{'s' if many else ''} {', '.join(repr(w) for w in welded[:5])}"
+            f"{' have unphysical inertials' if many else ' has an unphysical inertial'}{detail}; "
+            "welded to the base, it never enters the dynamics"
+        )
+        LOGGER.info(text)
+        warnings.warn(text, InertialWarning, stacklevel=4)
+
+
 def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
     """Extract the serial chain root → tip of ``tree``.
 
@@ -158,7 +275,10 @@ def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
     Raises:
         ChainError: No single root, no unique leaf and no tip, a tip that is not a link
             or not connected, or no movable joint between root and tip.
-        InertialError: A moving body without an inertial or with zero mass.
+        NotPlanarError: Several leaves, no tip, and no planar chain to any of them.
+        InertialError: A moving body without an inertial, with zero mass, or with an
+            unphysical inertial on one of its links.
+        UnsupportedJointError: A ``<mimic>`` on or tied to the chain.
     """
     root = _root(tree)
     if len(_descendants(tree, root)) != len(tree.links):
@@ -174,6 +294,7 @@ def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
     locked = tuple(
         j.name for j in tree.joints.values() if j.type in MOVABLE_TYPES and j.name not in on_path
     )
+    _check_mimic(tree, on_path)
 
     placements, masses, coms, inertias = [], [], [], []
     pending = np.eye(4)  # fixed transforms accumulated since the last movable joint
@@ -184,12 +305,19 @@ def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
             pending = np.eye(4)
     tip_placement = pending
 
+    moving_links: set[str] = set()
     for joint in movable:
         bodies = []
         stack = [(joint.child, np.eye(4))]
         while stack:
             link, pose = stack.pop()
+            moving_links.add(link)
             inertial = tree.links[link].inertial
+            if inertial is not None and inertial.problem is not None:
+                raise InertialError(
+                    f"{inertial.problem} (the link moves with joint '{joint.name}')",
+                    tree.source,
+                )
             if inertial is not None and inertial.mass > 0.0:
                 rotation = pose[:3, :3]
                 bodies.append(
@@ -214,6 +342,7 @@ def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
         masses.append(mass)
         coms.append(com)
         inertias.append(inertia)
+    _warn_welded_inertials(tree, moving_links)
 
     return KinematicChain(
         root_link=root,

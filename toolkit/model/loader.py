@@ -7,78 +7,159 @@ import math
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
-from xml.etree import ElementTree
 
+import coal
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
 from toolkit.errors import ChainError, InputError, ModelMismatchError, UrdfSyntaxError
+from toolkit.model.capture import native_stderr
 from toolkit.model.chain import KinematicChain, build_chain
+from toolkit.model.dialects import DialectWarning, MissingGeometryWarning, ParserMessageWarning
+from toolkit.model.normalise import CapsuleGeometry, GeometryPlan, prepare_geometry
 from toolkit.model.planar_model import PlanarModel
-from toolkit.model.plane import find_plane
+from toolkit.model.plane import Plane, find_plane
 from toolkit.model.urdf_tree import UrdfTree, parse_urdf
 
 LOGGER = logging.getLogger(__name__)
 
-#: Limit written into Pinocchio's model for a continuous joint [rad] (read as unbounded).
-_UNBOUNDED = 1.0e6
-#: How many ancestor folders of a URDF file are searched for package:// URIs.
-_PACKAGE_ANCESTORS = 4
 #: Relative tolerance of the mass cross-check between the file and Pinocchio.
 _MASS_RTOL = 1e-9
+#: urdfdom's closing messages, which say only that an earlier message was an error.
+_GENERIC = ("joint xml is not initialized correctly", "failed to parse", "Could not parse")
+
+__all__ = ["MissingGeometryWarning", "load"]
 
 
-class MissingGeometryWarning(UserWarning):
-    """Geometry (typically meshes) could not be loaded; kinematics and dynamics still work."""
+def _cause(messages: list[str], error: Exception) -> str:
+    """The most specific thing urdfdom said (it reports the innermost cause first)."""
+    specific = [m for m in messages if not m.startswith(_GENERIC)]
+    if specific:
+        return specific[0]
+    if messages:
+        return messages[0]
+    text = str(error).strip()
+    return text.splitlines()[0] if text else type(error).__name__
 
 
-def _pinocchio_xml(tree: UrdfTree) -> str:
-    """The URDF as Pinocchio should read it: continuous joints become unbounded revolute.
-
-    A continuous joint in Pinocchio has nq = 2 (cos, sin) and nv = 1; a planar arm's
-    configuration is its angles, so it is read as a revolute joint without limits.
-    """
-    root = ElementTree.fromstring(tree.xml)
-    for joint in root.iter("joint"):
-        if joint.get("type") == "continuous":
-            joint.set("type", "revolute")
-            limit = joint.find("limit")
-            if limit is None:
-                limit = ElementTree.SubElement(joint, "limit")
-            limit.set("lower", repr(-_UNBOUNDED))
-            limit.set("upper", repr(_UNBOUNDED))
-            limit.set("effort", limit.get("effort", "0"))
-            limit.set("velocity", limit.get("velocity", "0"))
-    return ElementTree.tostring(root, encoding="unicode")
+def _warn_parser_messages(messages: list[str], source: str) -> None:
+    if messages:
+        text = f"{source}: urdfdom said: {'; '.join(messages[:3])}"
+        LOGGER.info(text)
+        warnings.warn(text, ParserMessageWarning, stacklevel=4)
 
 
 def _build_pinocchio(xml: str, source: str) -> pin.Model:
-    try:
-        return pin.buildModelFromXML(xml)
-    except Exception as error:  # Pinocchio raises ValueError/RuntimeError on bad input
-        message = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise UrdfSyntaxError(f"Pinocchio cannot read the URDF: {message}", source) from None
+    """Pinocchio's model of the normalised description, urdfdom's output captured."""
+    error: Exception | None = None
+    with native_stderr() as captured:
+        try:
+            model = pin.buildModelFromXML(xml)
+        except Exception as caught:  # Pinocchio raises ValueError/RuntimeError on bad input
+            error = caught
+    if error is not None:
+        raise UrdfSyntaxError(
+            f"Pinocchio cannot read the URDF: {_cause(captured.messages, error)}", source
+        ) from None
+    _warn_parser_messages(captured.messages, source)
+    return model
+
+
+def _add_capsules(
+    full_model: pin.Model, geometry: pin.GeometryModel, capsules: list[CapsuleGeometry]
+) -> None:
+    """Add ``<capsule>`` elements (which urdfdom does not read) as coal capsules."""
+    for capsule in capsules:
+        frame_id = int(full_model.getFrameId(capsule.link, pin.BODY))
+        frame = full_model.frames[frame_id]
+        placement = frame.placement * pin.SE3(capsule.origin)
+        shape = coal.Capsule(capsule.radius, capsule.length)
+        item = pin.GeometryObject(
+            f"{capsule.link}_{capsule.kind}_capsule_{capsule.index}",
+            int(frame.parentJoint),
+            frame_id,
+            placement,
+            shape,
+        )
+        if capsule.rgba is not None:
+            item.meshColor = np.array(capsule.rgba, dtype=float)
+        geometry.addGeometryObject(item)
 
 
 def _load_geometry(
-    full_model: pin.Model,
-    xml: str,
-    kind: pin.GeometryType,
-    package_dirs: Sequence[str],
-    source: str,
+    full_model: pin.Model, plan: GeometryPlan, kind: pin.GeometryType, source: str
 ) -> pin.GeometryModel | None:
+    """One geometry model of the prepared description; None when it holds nothing."""
     label = "collision" if kind == pin.GeometryType.COLLISION else "visual"
-    try:
-        return pin.buildGeomFromUrdfString(full_model, xml, kind, None, list(package_dirs))
-    except Exception as error:
-        message = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+    error: Exception | None = None
+    with native_stderr() as captured:
+        try:
+            geometry = pin.buildGeomFromUrdfString(full_model, plan.xml, kind, None, [])
+        except Exception as caught:
+            error = caught
+    if error is not None:
         text = (
-            f"{source}: {label} geometry not loaded ({message}); kinematics and dynamics unaffected"
+            f"{source}: {label} geometry not loaded ({_cause(captured.messages, error)}); "
+            "kinematics and dynamics unaffected"
         )
-        LOGGER.warning(text)
+        LOGGER.info(text)
         warnings.warn(text, MissingGeometryWarning, stacklevel=3)
         return None
+    _warn_parser_messages(captured.messages, source)
+    _add_capsules(full_model, geometry, [c for c in plan.capsules if c.kind == label])
+    return geometry if geometry.ngeoms > 0 else None
+
+
+def _warn_missing_geometry(plan: GeometryPlan, source: str) -> None:
+    """One warning naming every link whose geometry was left out, and why."""
+    if not plan.missing:
+        return
+    parts = [f"'{link}' ({reasons[0]})" for link, reasons in list(plan.missing.items())[:5]]
+    more = len(plan.missing) - len(parts)
+    text = (
+        f"{source}: geometry not loaded for link{'s' if len(plan.missing) > 1 else ''} "
+        f"{', '.join(parts)}{f' and {more} more' if more > 0 else ''}; "
+        "kinematics and dynamics unaffected"
+    )
+    LOGGER.info(text)
+    warnings.warn(text, MissingGeometryWarning, stacklevel=3)
+
+
+def _warn_dialect(tree: UrdfTree) -> None:
+    """One warning saying what the normalisation assumed (nothing when it assumed nothing)."""
+    if tree.notes:
+        text = f"{tree.source}: {'; '.join(tree.notes)} (see the README's table of dialects)"
+        LOGGER.info(text)
+        warnings.warn(text, DialectWarning, stacklevel=3)
+
+
+def _gravity(
+    plane: Plane, gravity: npt.ArrayLike | None, gravity_world: npt.ArrayLike | None
+) -> np.ndarray:
+    """Gravity in plane coordinates [m/s²] from either argument of :func:`load`."""
+    if gravity is not None and gravity_world is not None:
+        raise InputError(
+            "give gravity (plane coordinates e1, e2) or gravity_world (world x, y, z), not both"
+        )
+    if gravity_world is not None:
+        g = np.asarray(gravity_world, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise InputError(
+                f"gravity_world must be a finite 3-vector in world coordinates [m/s²], "
+                f"got {gravity_world!r}"
+            )
+        # The component along the normal is carried by the joints: it does no work.
+        return plane.to_plane(g)
+    if gravity is None:
+        return np.zeros(2)
+    g = np.asarray(gravity, dtype=float)
+    if g.shape != (2,) or not np.all(np.isfinite(g)):
+        raise InputError(
+            f"gravity must be a finite in-plane 2-vector (e1, e2) [m/s²], got {gravity!r}; "
+            "for world coordinates use gravity_world=(gx, gy, gz)"
+        )
+    return g
 
 
 def _check_against_chain(model: pin.Model, chain: KinematicChain, source: str) -> None:
@@ -121,43 +202,48 @@ def load(
     tip: str | None = None,
     package_dirs: Sequence[str | Path] = (),
     gravity: npt.ArrayLike | None = None,
+    gravity_world: npt.ArrayLike | None = None,
 ) -> PlanarModel:
     """Load a planar serial arm from a URDF file or string.
 
     The chain runs from the root link to ``tip``. Fixed joints may appear anywhere in it;
     movable joints off the chain are locked at zero. All revolute axes must be parallel:
     their common direction is the plane normal, whatever it is; prismatic axes must lie
-    in the plane. Continuous joints are read as revolute joints without limits.
+    in the plane. Continuous joints are read as revolute joints without limits. Files
+    written for Drake or Bullet are normalised first (:data:`toolkit.model.DIALECTS`),
+    with one :class:`DialectWarning` saying what was assumed.
 
     Args:
         path_or_xml: A path, or the URDF text itself (a string starting with ``<``).
         tip: The end-effector link; default: the unique leaf link.
-        package_dirs: Folders in which ``package://`` mesh URIs are resolved (the URDF
-            file's nearest ancestor folders are searched too).
-        gravity: Gravity in plane coordinates (e1, e2) [m/s²]; default none (the
-            thesis's horizontal plane).
+        package_dirs: Folders in which ``package://NAME/…`` mesh URIs are resolved (each
+            holding ``NAME/``, or named ``NAME``); every ancestor folder of the URDF file
+            named ``NAME`` is searched too.
+        gravity: Gravity in plane coordinates (e1, e2) of ``model.plane.basis`` [m/s²].
+        gravity_world: Gravity in world coordinates (x, y, z) of the URDF's root frame
+            [m/s²], e.g. ``(0, 0, -9.81)``; its component along the plane normal does no
+            work and is dropped. Default (neither): no gravity, the thesis's horizontal plane.
 
     Returns:
-        The loaded model. Its geometry models are None, with a
-        :class:`MissingGeometryWarning`, when geometry (meshes) cannot be loaded.
+        The loaded model. A geometry model is None, with a
+        :class:`MissingGeometryWarning`, when none of its geometry can be loaded.
 
     Raises:
         UrdfError: A subclass saying what is wrong with the file (see :mod:`toolkit.errors`).
-        InputError: A gravity that is not a finite 2-vector.
+        InputError: A gravity that is not a finite 2-vector (3-vector for
+            ``gravity_world``), or both given.
     """
     tree = parse_urdf(path_or_xml)
     chain = build_chain(tree, tip)
     plane = find_plane(chain, tree.source)
-    xml = _pinocchio_xml(tree)
-    full_model = _build_pinocchio(xml, tree.source)
+    g_plane = _gravity(plane, gravity, gravity_world)
+    _warn_dialect(tree)
     dirs = tuple(str(Path(d)) for d in package_dirs)
-    if tree.source != "<string>":
-        # package://pkg/... resolves in a folder holding pkg/: in the usual layout
-        # (pkg/urdf/robot.urdf) that is an ancestor of the file, so the nearest few are tried.
-        ancestors = Path(tree.source).resolve().parents
-        dirs = (*dirs, *(str(a) for a in list(ancestors)[:_PACKAGE_ANCESTORS]))
-    collision = _load_geometry(full_model, xml, pin.GeometryType.COLLISION, dirs, tree.source)
-    visual = _load_geometry(full_model, xml, pin.GeometryType.VISUAL, dirs, tree.source)
+    plan = prepare_geometry(tree.description, tree.source, dirs)
+    full_model = _build_pinocchio(plan.xml, tree.source)
+    collision = _load_geometry(full_model, plan, pin.GeometryType.COLLISION, tree.source)
+    visual = _load_geometry(full_model, plan, pin.GeometryType.VISUAL, tree.source)
+    _warn_missing_geometry(plan, tree.source)
     locked = [full_model.getJointId(name) for name in chain.locked_joints]
     if locked:
         LOGGER.info(
@@ -173,13 +259,7 @@ def load(
         model = full_model
     _check_against_chain(model, chain, tree.source)
     midpoints = _add_midpoint_frames(model, chain)
-    if gravity is None:
-        model.gravity = pin.Motion.Zero()
-    else:
-        g = np.asarray(gravity, dtype=float)
-        if g.shape != (2,) or not np.all(np.isfinite(g)):
-            raise InputError(f"gravity must be a finite in-plane 2-vector [m/s²], got {gravity!r}")
-        model.gravity = pin.Motion(plane.to_world(g), np.zeros(3))
+    model.gravity = pin.Motion(plane.to_world(g_plane), np.zeros(3))
     return PlanarModel(
         name=tree.name,
         source=tree.source,

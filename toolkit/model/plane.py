@@ -11,10 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from toolkit.errors import NotPlanarError
-from toolkit.model.chain import KinematicChain
+from toolkit.model.chain import PARALLEL_TOLERANCE, KinematicChain, format_vector
 
-#: Largest |sin| of the angle between two axes that still counts as parallel.
-PARALLEL_TOLERANCE = 1e-6
+__all__ = ["PARALLEL_TOLERANCE", "Plane", "find_plane", "in_plane_basis"]
 
 
 @dataclass(frozen=True)
@@ -77,9 +76,9 @@ def find_plane(chain: KinematicChain, source: str = "<string>") -> Plane:
         for i in revolute[1:]:
             if not _parallel(normal, axes[i]):
                 raise NotPlanarError(
-                    f"joint '{chain.joint_names[i]}' axis {np.round(axes[i], 6).tolist()} "
+                    f"joint '{chain.joint_names[i]}' axis {format_vector(axes[i])} "
                     f"(root frame) is not parallel to the plane normal "
-                    f"{np.round(normal, 6).tolist()} set by joint "
+                    f"{format_vector(normal)} set by joint "
                     f"'{chain.joint_names[revolute[0]]}'",
                     source,
                 )
@@ -102,8 +101,8 @@ def find_plane(chain: KinematicChain, source: str = "<string>") -> Plane:
         if abs(float(normal @ axes[i])) > PARALLEL_TOLERANCE:
             raise NotPlanarError(
                 f"prismatic joint '{chain.joint_names[i]}' axis "
-                f"{np.round(axes[i], 6).tolist()} (root frame) is not in the plane with "
-                f"normal {np.round(normal, 6).tolist()}",
+                f"{format_vector(axes[i])} (root frame) is not in the plane with "
+                f"normal {format_vector(normal)}",
                 source,
             )
     return Plane(normal=normal, basis=in_plane_basis(normal))

@@ -3,13 +3,12 @@
 This is the toolkit's own parse of the file (no urdfdom): it checks every number it
 reads, so that a value which urdfdom would silently read as 0 (``np.float64(2.0)``,
 ``1_000``, ``nan``) is an error here, and it is what the Euler–Lagrange reference and
-the cross-check of Pinocchio's parse are built from.
+the cross-check of Pinocchio's parse are built from. It reads the normalised description
+(:func:`toolkit.model.normalise.normalise`), the one Pinocchio is given too.
 """
 
 from __future__ import annotations
 
-import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree
@@ -17,24 +16,41 @@ from xml.etree import ElementTree
 import numpy as np
 
 from toolkit.errors import InertialError, UnsupportedJointError, UrdfSyntaxError
+from toolkit.model.normalise import normalise
+from toolkit.model.xml_numbers import (
+    MAX_INERTIA,
+    MAX_LENGTH,
+    MAX_MASS,
+    bounded,
+    number,
+    rpy_matrix,
+    vector,
+)
 
 #: Largest URDF the toolkit reads [bytes]; anything larger is refused, not read.
 MAX_URDF_BYTES = 20 * 1024 * 1024
+#: Most links read. Pinocchio's URDF parser recurses once per link of a chain and crashes
+#: (stack overflow) near 4000; 1000 links are tested to load (``tests/test_dialects.py``).
+MAX_LINKS = 1000
 
 #: Joint types a planar serial arm may have (continuous is read as unbounded revolute).
 MOVABLE_TYPES = ("revolute", "continuous", "prismatic")
 _KNOWN_TYPES = (*MOVABLE_TYPES, "fixed", "floating", "planar")
 
-_NUMBER = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
-
 
 @dataclass(frozen=True)
 class Inertial:
-    """A link's inertial: mass [kg], COM [m] and inertia about the COM [kg m²], link frame."""
+    """A link's inertial: mass [kg], COM [m] and inertia about the COM [kg m²], link frame.
+
+    ``problem`` says why it is not physical (a negative mass, principal moments that break
+    the triangle inequality), or is None. It is refused on a link that moves and ignored,
+    with a warning, on a link welded to the base (:func:`toolkit.model.chain.build_chain`).
+    """
 
     mass: float
     com: np.ndarray
     inertia: np.ndarray
+    problem: str | None = None
 
 
 @dataclass(frozen=True)
@@ -58,28 +74,51 @@ class UrdfJoint:
     axis: np.ndarray
     lower: float
     upper: float
+    mimic: str | None = None
+    mimic_offset: float = 0.0
 
 
 @dataclass(frozen=True)
 class UrdfTree:
-    """All links and joints of a URDF, as read and checked by :func:`parse_urdf`."""
+    """All links and joints of a URDF, as read and checked by :func:`parse_urdf`.
+
+    Attributes:
+        name: The robot's name.
+        source: Where it came from (a path, or ``"<string>"``).
+        links: Links by name, in file order.
+        joints: Joints by name, in file order.
+        xml: The text as read.
+        description: The normalised XML that Pinocchio is given
+            (:func:`toolkit.model.normalise.normalise`).
+        notes: What the normalisation assumed, one phrase each.
+    """
 
     name: str
     source: str
     links: dict[str, UrdfLink]
     joints: dict[str, UrdfJoint]
     xml: str = field(repr=False)
+    description: str = field(default="", repr=False)
+    notes: tuple[str, ...] = ()
+    _children: dict[str, list[UrdfJoint]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    _parents: dict[str, UrdfJoint] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+
+    def __post_init__(self) -> None:
+        for joint in self.joints.values():
+            self._children.setdefault(joint.parent, []).append(joint)
+            self._parents[joint.child] = joint
 
     def child_joints(self, link: str) -> list[UrdfJoint]:
-        """The joints whose parent is ``link``, in file order."""
-        return [j for j in self.joints.values() if j.parent == link]
+        """The joints whose parent is ``link``, in file order (a dictionary look-up)."""
+        return list(self._children.get(link, ()))
 
     def parent_joint(self, link: str) -> UrdfJoint | None:
-        """The joint whose child is ``link`` (None for the root)."""
-        for joint in self.joints.values():
-            if joint.child == link:
-                return joint
-        return None
+        """The joint whose child is ``link`` (None for the root; a dictionary look-up)."""
+        return self._parents.get(link)
 
 
 def read_urdf_text(path_or_xml: str | Path) -> tuple[str, str]:
@@ -108,44 +147,14 @@ def read_urdf_text(path_or_xml: str | Path) -> tuple[str, str]:
         raise UrdfSyntaxError("not UTF-8 text", source) from None
 
 
-def _number(text: str | None, what: str, source: str) -> float:
-    if text is None or not _NUMBER.match(text.strip()):
-        raise UrdfSyntaxError(f"{what} is {text!r}, not a plain decimal number", source)
-    value = float(text)
-    if not math.isfinite(value):
-        raise UrdfSyntaxError(f"{what} is {text!r}, not finite", source)
-    return value
-
-
-def _vector(text: str | None, what: str, source: str, default: tuple[float, ...]) -> np.ndarray:
-    if text is None:
-        return np.array(default, dtype=float)
-    parts = text.split()
-    if len(parts) != len(default):
-        raise UrdfSyntaxError(f"{what} is {text!r}, expected {len(default)} numbers", source)
-    return np.array([_number(p, what, source) for p in parts])
-
-
-def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
-    """Rotation matrix of URDF roll-pitch-yaw angles [rad]: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr = math.cos(rpy[0]), math.sin(rpy[0])
-    cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
-    cy, sy = math.cos(rpy[2]), math.sin(rpy[2])
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
 def _origin(element: ElementTree.Element | None, where: str, source: str) -> np.ndarray:
     transform = np.eye(4)
     if element is None:
         return transform
-    xyz = _vector(element.get("xyz"), f"{where} origin xyz", source, (0.0, 0.0, 0.0))
-    rpy = _vector(element.get("rpy"), f"{where} origin rpy", source, (0.0, 0.0, 0.0))
+    xyz = vector(
+        element.get("xyz"), f"{where} origin xyz", source, (0.0, 0.0, 0.0), MAX_LENGTH, "m"
+    )
+    rpy = vector(element.get("rpy"), f"{where} origin rpy", source, (0.0, 0.0, 0.0))
     transform[:3, :3] = rpy_matrix(rpy)
     transform[:3, 3] = xyz
     return transform
@@ -156,14 +165,15 @@ def _inertial(element: ElementTree.Element, link: str, source: str) -> Inertial:
     mass_element = element.find("mass")
     if mass_element is None:
         raise InertialError(f"{where} has no <mass>", source)
-    mass = _number(mass_element.get("value"), f"{where} mass", source)
+    mass = bounded(mass_element.get("value"), f"{where} mass", source, MAX_MASS, "kg")
+    problem = None
     if mass < 0.0:
-        raise InertialError(f"{where} mass is {mass} kg; a mass must be >= 0", source)
+        problem = f"{where} mass is {mass} kg; a mass must be >= 0"
     tensor = element.find("inertia")
     if tensor is None:
         raise InertialError(f"{where} has no <inertia>", source)
     values = {
-        key: _number(tensor.get(key), f"{where} inertia {key}", source)
+        key: bounded(tensor.get(key), f"{where} inertia {key}", source, MAX_INERTIA, "kg m²")
         for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
     }
     inertia_frame = np.array(
@@ -177,20 +187,22 @@ def _inertial(element: ElementTree.Element, link: str, source: str) -> Inertial:
     scale = max(1.0, float(np.max(np.abs(eigenvalues))))
     tolerance = 1e-9 * scale
     a, b, c = np.sort(eigenvalues)
-    if a < -tolerance or a + b < c - tolerance:
-        raise InertialError(
-            f"{where} inertia has principal moments {a:.6g}, {b:.6g}, {c:.6g} kg m²; "
-            "they must be >= 0 and satisfy the triangle inequality",
-            source,
+    if problem is None and (a < -tolerance or a + b < c - tolerance):
+        problem = (
+            f"{where} inertia has principal moments {a + 0.0:.6g}, {b + 0.0:.6g}, "
+            f"{c + 0.0:.6g} kg m²; they must be >= 0 and satisfy the triangle inequality"
         )
     origin = _origin(element.find("origin"), where, source)
     rotation = origin[:3, :3]
     return Inertial(
-        mass=mass, com=origin[:3, 3].copy(), inertia=rotation @ inertia_frame @ rotation.T
+        mass=mass,
+        com=origin[:3, 3].copy(),
+        inertia=rotation @ inertia_frame @ rotation.T,
+        problem=problem,
     )
 
 
-def _joint(element: ElementTree.Element, source: str) -> UrdfJoint:
+def _joint(element: ElementTree.Element, source: str, unlimited: set[str]) -> UrdfJoint:
     name = element.get("name")
     if not name:
         raise UrdfSyntaxError("a <joint> has no name", source)
@@ -213,21 +225,26 @@ def _joint(element: ElementTree.Element, source: str) -> UrdfJoint:
         if not link:
             raise UrdfSyntaxError(f"{where} has no <{tag} link=...>", source)
         ends[tag] = link
-    axis = _vector(
+    axis = vector(
         None if element.find("axis") is None else element.find("axis").get("xyz"),  # type: ignore[union-attr]
         f"{where} axis",
         source,
         (1.0, 0.0, 0.0),
     )
-    lower, upper = -math.inf, math.inf
-    if kind in ("revolute", "prismatic"):
-        limit = element.find("limit")
-        if limit is None:
-            raise UrdfSyntaxError(f"{where} of type '{kind}' has no <limit>", source)
-        lower = _number(limit.get("lower", "0"), f"{where} limit lower", source)
-        upper = _number(limit.get("upper", "0"), f"{where} limit upper", source)
-        if lower > upper:
-            raise UrdfSyntaxError(f"{where} has lower limit {lower} > upper {upper}", source)
+    lower, upper = -np.inf, np.inf
+    limit = element.find("limit")
+    if kind in ("revolute", "prismatic") and name not in unlimited and limit is not None:
+        # normalise() gave every movable joint a <limit> and checked its numbers
+        lower = number(limit.get("lower", "0"), f"{where} <limit> lower", source)
+        upper = number(limit.get("upper", "0"), f"{where} <limit> upper", source)
+    mimic_master, mimic_offset = None, 0.0
+    mimic = element.find("mimic")
+    if mimic is not None and kind != "fixed":
+        mimic_master = mimic.get("joint")
+        if not mimic_master:
+            raise UrdfSyntaxError(f"{where} <mimic> names no joint", source)
+        number(mimic.get("multiplier", "1"), f"{where} <mimic> multiplier", source)
+        mimic_offset = number(mimic.get("offset", "0"), f"{where} <mimic> offset", source)
     if kind in MOVABLE_TYPES:
         norm = float(np.linalg.norm(axis))
         if norm < 1e-9:
@@ -242,26 +259,32 @@ def _joint(element: ElementTree.Element, source: str) -> UrdfJoint:
         axis=axis,
         lower=lower,
         upper=upper,
+        mimic=mimic_master,
+        mimic_offset=mimic_offset,
     )
 
 
 def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
-    """Read and check a URDF (a path or the XML itself).
+    """Read, normalise and check a URDF (a path or the XML itself).
 
     Returns:
-        The links and joints, every number checked.
+        The links and joints, every number checked; unphysical inertials are recorded
+        (``Inertial.problem``), not refused: only moving links need to be physical.
 
     Raises:
-        UrdfSyntaxError: Unreadable file, malformed XML, missing or duplicate names,
-            unparsable numbers, joints that name links the file does not have.
+        UrdfSyntaxError: Unreadable file, malformed or too deeply nested XML, more than
+            :data:`MAX_LINKS` links, missing or duplicate names, unparsable numbers or
+            numbers too large for finite dynamics, joints that name links or a
+            ``<mimic>`` that names a joint the file does not have.
         UnsupportedJointError: Floating or planar joints.
-        InertialError: Negative masses, missing mass or inertia, unphysical inertia.
+        InertialError: A missing mass or inertia.
     """
     text, source = read_urdf_text(path_or_xml)
     try:
         root = ElementTree.fromstring(text)
     except ElementTree.ParseError as error:
         raise UrdfSyntaxError(f"malformed XML ({error})", source) from None
+    normalised = normalise(root, source)
     if root.tag != "robot":
         raise UrdfSyntaxError(f"the root element is <{root.tag}>, expected <robot>", source)
     links: dict[str, UrdfLink] = {}
@@ -280,10 +303,16 @@ def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
         )
     if not links:
         raise UrdfSyntaxError("the robot has no <link>", source)
+    if len(links) > MAX_LINKS:
+        raise UrdfSyntaxError(
+            f"the robot has {len(links)} links; the toolkit reads at most {MAX_LINKS} "
+            "(Pinocchio's parser crashes on chains of a few thousand)",
+            source,
+        )
     joints: dict[str, UrdfJoint] = {}
     children: set[str] = set()
     for element in root.findall("joint"):
-        joint = _joint(element, source)
+        joint = _joint(element, source, normalised.unlimited)
         if joint.name in joints:
             raise UrdfSyntaxError(f"joint '{joint.name}' is defined twice", source)
         for end in (joint.parent, joint.child):
@@ -299,6 +328,18 @@ def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
             )
         children.add(joint.child)
         joints[joint.name] = joint
+    for joint in joints.values():
+        if joint.mimic is not None and joint.mimic not in joints:
+            raise UrdfSyntaxError(
+                f"joint '{joint.name}' <mimic> names joint '{joint.mimic}', which is not defined",
+                source,
+            )
     return UrdfTree(
-        name=root.get("name") or "robot", source=source, links=links, joints=joints, xml=text
+        name=root.get("name") or "robot",
+        source=source,
+        links=links,
+        joints=joints,
+        xml=text,
+        description=ElementTree.tostring(root, encoding="unicode"),
+        notes=tuple(normalised.notes),
     )

@@ -1,0 +1,151 @@
+"""What the loader assumes when a URDF is written the way another project reads it.
+
+URDF has one specification and several readers: urdfdom (ROS, and Pinocchio behind it),
+Drake and Bullet each accept files the others refuse. The loader reads a file as its
+author's reader would, hands Pinocchio a normalised description that urdfdom accepts
+(:mod:`toolkit.model.normalise`), and says in one :class:`DialectWarning` what it assumed.
+:data:`DIALECTS` lists every such normalisation; it is also the table in the README
+(``tests/test_dialects.py`` checks that the two agree).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+class UrdfWarning(UserWarning):
+    """Something in a URDF was read in a way worth knowing; the model is still correct."""
+
+
+class DialectWarning(UrdfWarning):
+    """The file was read as another project's reader reads it (see :data:`DIALECTS`)."""
+
+
+class MissingGeometryWarning(UrdfWarning):
+    """Geometry (meshes, unsupported shapes) was not loaded; kinematics and dynamics still work."""
+
+
+class InertialWarning(UrdfWarning):
+    """A link welded to the base has an unphysical inertial; it never enters the dynamics."""
+
+
+class ParserMessageWarning(UrdfWarning):
+    """urdfdom printed a message while reading the normalised description."""
+
+
+@dataclass(frozen=True)
+class Dialect:
+    """One normalisation: who writes files this way, what the file has, how it is read.
+
+    Attributes:
+        key: Short identifier, used in the warning.
+        readers: The projects whose readers accept the feature.
+        feature: What the file contains.
+        assumption: How the toolkit reads it.
+    """
+
+    key: str
+    readers: str
+    feature: str
+    assumption: str
+
+
+#: Every normalisation the loader applies, in the order it applies them.
+DIALECTS: tuple[Dialect, ...] = (
+    Dialect(
+        "namespace",
+        "Drake",
+        'a default XML namespace, `<robot xmlns="…">`',
+        "element names are read without it; elements of other namespaces "
+        "(`drake:…`) are ignored, except `drake:joint`, which is refused",
+    ),
+    Dialect(
+        "world",
+        "Drake",
+        "a joint whose parent is a link `world` that the file never defines",
+        "an empty `world` link is added as the fixed root",
+    ),
+    Dialect(
+        "no_limit",
+        "Drake",
+        "a revolute or prismatic joint without `<limit>`",
+        "unlimited (lower = −∞, upper = +∞)",
+    ),
+    Dialect(
+        "inverted_limit",
+        "Bullet",
+        "`<limit>` with lower > upper",
+        "unlimited (lower = −∞, upper = +∞)",
+    ),
+    Dialect(
+        "no_effort",
+        "Drake, Bullet",
+        "`<limit>` without `effort` or `velocity` (the URDF specification requires both)",
+        "read as 0: the toolkit uses neither",
+    ),
+    Dialect(
+        "continuous",
+        "ROS/urdfdom",
+        "a continuous joint",
+        "a revolute joint without limits, nq = nv = 1 (Pinocchio's own continuous "
+        "joint has nq = 2)",
+    ),
+    Dialect(
+        "welded_inertial",
+        "Drake",
+        "an unphysical inertial (negative mass, principal moments that break the "
+        "triangle inequality) on a link welded to the base",
+        "ignored, with an `InertialWarning`: such a link never moves, so it never "
+        "enters the dynamics (on a moving link it is refused)",
+    ),
+    Dialect(
+        "capsule",
+        "Drake, Gazebo/SDF, gym",
+        "`<capsule radius length>` visual or collision geometry (urdfdom has none)",
+        "a capsule (coal's `Capsule`: `length` is the cylindrical part), drawn as a "
+        "capsule by the viewer",
+    ),
+    Dialect(
+        "unsupported_geometry",
+        "any",
+        "a visual or collision element urdfdom cannot read (another shape, a bad "
+        "number, a mesh that is not found)",
+        "left out, with one `MissingGeometryWarning` naming the links",
+    ),
+    Dialect(
+        "relative_mesh",
+        "Drake, Bullet",
+        "a mesh `filename` that is a relative path",
+        "relative to the folder of the URDF file",
+    ),
+    Dialect(
+        "package",
+        "ROS, example-robot-data",
+        "a mesh `package://NAME/…`",
+        "found in a `package_dirs` folder (one holding `NAME/`, or `NAME` itself) "
+        "or in any ancestor folder of the file named `NAME`, at any depth",
+    ),
+    Dialect(
+        "unused_elements",
+        "ROS, Gazebo",
+        "`<transmission>`, `<gazebo>`, joint `<dynamics>`, `<calibration>`, `<safety_controller>`",
+        "not handed to Pinocchio: nothing in the toolkit uses them",
+    ),
+    Dialect(
+        "robot_name",
+        "any",
+        "`<robot>` without a `name`",
+        'the name "robot"',
+    ),
+)
+
+
+def markdown_table() -> str:
+    """:data:`DIALECTS` as the README's Markdown table."""
+    lines = [
+        "| file has | written for | read as |",
+        "| --- | --- | --- |",
+    ]
+    for dialect in DIALECTS:
+        lines.append(f"| {dialect.feature} | {dialect.readers} | {dialect.assumption} |")
+    return "\n".join(lines)
