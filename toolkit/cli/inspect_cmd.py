@@ -33,6 +33,11 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         default=[],
         help="rect:cx,cy,L,H[,angle] | circle:cx,cy,r | polygon:x1,y1,...; repeatable",
     )
+    parser.add_argument(
+        "--gravity-world",
+        metavar="GX,GY,GZ",
+        help="gravity in world coordinates [m/s²], e.g. 0,0,-9.81 (default: none)",
+    )
     parser.add_argument("--deg", action="store_true", help="angles in degrees (in and out)")
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(run=run)
@@ -82,6 +87,8 @@ def report(
         "tip_position": state.tip_position.tolist(),
         "mass_matrix": state.mass_matrix.tolist(),
         "nonlinear_effects": state.nonlinear_effects.tolist(),
+        "gravity": model.gravity.tolist(),
+        "gravity_torques": state.gravity_torques.tolist(),
         "jacobian": state.tip_jacobian.tolist(),
         "manipulability": state.manipulability,
         "geometry": {
@@ -95,8 +102,13 @@ def report(
     return data
 
 
+def _clean(values: object) -> list:
+    """Rounded to 6 decimals for printing, without ``-0.0``."""
+    return (np.round(np.asarray(values, dtype=float), 6) + 0.0).tolist()
+
+
 def _matrix(rows: list[list[float]], indent: str = "    ") -> str:
-    return "\n".join(indent + " ".join(f"{v:12.6f}" for v in row) for row in rows)
+    return "\n".join(indent + " ".join(f"{v:12.6f}" for v in _clean(row)) for row in rows)
 
 
 def format_report(data: dict) -> str:
@@ -107,26 +119,28 @@ def format_report(data: dict) -> str:
         f"robot      {data['name']}  ({data['source']})",
         f"dof        {data['dof']}",
         f"tip        {data['tip']}",
-        f"plane      normal {np.round(data['plane_normal'], 6).tolist()}, "
-        f"e1 {np.round(e1, 6).tolist()}, e2 {np.round(e2, 6).tolist()}",
+        f"plane      normal {_clean(data['plane_normal'])}, e1 {_clean(e1)}, e2 {_clean(e2)}",
         "joints     name            type       link            length [m]  mass [kg]"
         f"  limits [{unit}]",
     ]
     for joint in data["joints"]:
-        low = "-inf" if joint["lower"] is None else f"{joint['lower']:.4g}"
-        high = "inf" if joint["upper"] is None else f"{joint['upper']:.4g}"
+        low = "-inf" if joint["lower"] is None else f"{joint['lower'] + 0.0:.4g}"
+        high = "inf" if joint["upper"] is None else f"{joint['upper'] + 0.0:.4g}"
         lines.append(
             f"           {joint['name']:<15} {joint['type']:<10} {joint['link']:<15} "
             f"{joint['length']:>10.4f} {joint['mass']:>10.4f}  [{low}, {high}]"
         )
     lines += [
-        f"q  [{unit}]    {np.round(data['q'], 6).tolist()}",
-        f"qd [{unit}/s]  {np.round(data['qd'], 6).tolist()}",
-        f"tip position [m]  {np.round(data['tip_position'], 6).tolist()}",
+        f"q  [{unit}]    {_clean(data['q'])}",
+        f"qd [{unit}/s]  {_clean(data['qd'])}",
+        f"tip position [m]  {_clean(data['tip_position'])}",
         "mass matrix M [kg m²]",
         _matrix(data["mass_matrix"]),
         "nonlinear effects c [N m]",
         _matrix([data["nonlinear_effects"]]),
+        f"gravity in the plane (e1, e2) [m/s²]  {_clean(data['gravity'])}",
+        "gravity torques g [N m]",
+        _matrix([data["gravity_torques"]]),
         "tip Jacobian (2×n) [m/rad]",
         _matrix(data["jacobian"]),
         f"manipulability w = sqrt(det(J Jᵀ)) = {data['manipulability']:.6g} m²",
@@ -144,7 +158,12 @@ def format_report(data: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Load, evaluate at the given state, print."""
-    model = load_model(args.urdf, args.tip, args.package_dir)
+    gravity = (
+        None
+        if args.gravity_world is None
+        else number_list(args.gravity_world, "--gravity-world", 3, each="x, y, z")
+    )
+    model = load_model(args.urdf, args.tip, args.package_dir, gravity)
     q = number_list(args.q, "--q", model.dof, args.deg)
     qd = number_list(args.qd, "--qd", model.dof, args.deg)
     if args.deg:

@@ -27,6 +27,9 @@ from toolkit.model.urdf_tree import MOVABLE_TYPES, UrdfJoint, UrdfTree
 LOGGER = logging.getLogger(__name__)
 #: Largest |sin| of the angle between two axes that still counts as parallel.
 PARALLEL_TOLERANCE = 1e-6
+#: Most movable joints on a chain. Pinocchio's data for one state holds n × n × n tensors
+#: (second derivatives of the dynamics): 100 joints take about 50 MB, 300 about 1.8 GB.
+MAX_DOF = 100
 
 
 @dataclass(frozen=True)
@@ -289,6 +292,12 @@ def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
     if not movable:
         raise ChainError(
             f"no movable joint between the root '{root}' and the tip '{tip_link}'", tree.source
+        )
+    if len(movable) > MAX_DOF:
+        raise ChainError(
+            f"the chain to '{tip_link}' has {len(movable)} movable joints; the toolkit models "
+            f"at most {MAX_DOF} (Pinocchio's data for one state grows as n³)",
+            tree.source,
         )
     on_path = {j.name for j in movable}
     locked = tuple(

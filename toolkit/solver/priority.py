@@ -122,6 +122,10 @@ class PrioritySolver:
                 inversion = inverter(J)
                 x = x + projector @ (inversion.inverse @ residual)
                 projector = _shrink(projector, J)
+            if np.max(np.abs(projector)) < 1e-10:
+                # No null space left (n ≤ rank, e.g. n = 1): what remains is round-off, which
+                # the next level's relative pseudoinverse tolerance would blow up.
+                projector = np.zeros((n, n))
             inversions.append(inversion)
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
 

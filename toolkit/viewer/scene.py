@@ -69,18 +69,39 @@ def _geometry(geometry: pin.GeometryObject) -> tuple[mg.Geometry | None, np.ndar
         return mg.Box(list(2.0 * np.asarray(shape.halfSide))), local
     if isinstance(shape, coal.Sphere):
         return mg.Sphere(float(shape.radius)), local
-    if isinstance(shape, (coal.Cylinder, coal.Capsule)):
+    if isinstance(shape, coal.Capsule):
+        return _capsule(float(shape.radius), float(shape.halfLength)), local
+    if isinstance(shape, coal.Cylinder):
         # meshcat's cylinders lie along y, coal's along z.
-        length = 2.0 * float(shape.halfLength)
-        if isinstance(shape, coal.Capsule):
-            length += 2.0 * float(shape.radius)
-        return mg.Cylinder(length, float(shape.radius)), _CYLINDER_TO_Y
+        return mg.Cylinder(2.0 * float(shape.halfLength), float(shape.radius)), _CYLINDER_TO_Y
     mesh = _mesh_geometry(geometry)
     if mesh is not None:
         local = np.diag([*np.asarray(geometry.meshScale, dtype=float), 1.0])
         return mesh, local
     LOGGER.warning("no display for geometry '%s' (%s)", geometry.name, type(shape).__name__)
     return None, local
+
+
+def _capsule(radius: float, half_length: float, segments: int = 24, rings: int = 6) -> mg.Geometry:
+    """A capsule along z (coal's convention): a cylinder of length 2 h capped by hemispheres.
+
+    meshcat has no capsule primitive, so it is a triangle mesh: ``2 (rings + 1)`` circles
+    of ``segments`` vertices from the top pole to the bottom one, faces wound outwards.
+    """
+    polar = np.linspace(0.0, 0.5 * np.pi, rings + 1)
+    profile = [(radius * np.sin(p), half_length + radius * np.cos(p)) for p in polar]
+    profile += [(rho, -z) for rho, z in reversed(profile)]
+    theta = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
+    vertices = np.array(
+        [[rho * np.cos(t), rho * np.sin(t), z] for rho, z in profile for t in theta]
+    )
+    faces = []
+    for k in range(len(profile) - 1):
+        for j in range(segments):
+            a, d = k * segments + j, k * segments + (j + 1) % segments
+            b, c = a + segments, d + segments
+            faces += [[a, b, c], [a, c, d]]
+    return mg.TriangularMeshGeometry(vertices, np.array(faces))
 
 
 class SceneBuilder:
