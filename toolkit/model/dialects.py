@@ -72,6 +72,12 @@ DIALECTS: tuple[Dialect, ...] = (
         "unlimited (lower = −∞, upper = +∞)",
     ),
     Dialect(
+        "no_bounds",
+        "Drake",
+        "a revolute or prismatic `<limit>` without `lower` and `upper`",
+        "unlimited, as Drake reads it (urdfdom reads 0 and 0: a joint that cannot move)",
+    ),
+    Dialect(
         "inverted_limit",
         "Bullet",
         "`<limit>` with lower > upper",
@@ -80,7 +86,8 @@ DIALECTS: tuple[Dialect, ...] = (
     Dialect(
         "no_effort",
         "Drake, Bullet",
-        "`<limit>` without `effort` or `velocity` (the URDF specification requires both)",
+        "`<limit>` without `effort` or `velocity`, or with an empty one (the URDF "
+        "specification requires both)",
         "read as 0: the toolkit uses neither",
     ),
     Dialect(
@@ -121,7 +128,7 @@ DIALECTS: tuple[Dialect, ...] = (
     Dialect(
         "package",
         "ROS, example-robot-data",
-        "a mesh `package://NAME/…`",
+        "a mesh `package://NAME/…` (or Gazebo's `model://NAME/…`)",
         "found in a `package_dirs` folder (one holding `NAME/`, or `NAME` itself) "
         "or in any ancestor folder of the file named `NAME`, at any depth",
     ),

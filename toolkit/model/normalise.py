@@ -142,7 +142,7 @@ def _implicit_world(result: Normalised) -> None:
 
 
 def _limits(result: Normalised, source: str) -> None:
-    missing, inverted, no_effort = [], [], []
+    missing, no_bounds, inverted, no_effort = [], [], [], []
     for joint in result.root.findall("joint"):
         name = joint.get("name") or "?"
         kind = joint.get("type")
@@ -157,13 +157,18 @@ def _limits(result: Normalised, source: str) -> None:
                 missing.append(name)
                 unlimited = True
         else:
-            lower = number(limit.get("lower", "0"), f"{where} <limit> lower", source)
-            upper = number(limit.get("upper", "0"), f"{where} <limit> upper", source)
-            if lower > upper and kind != "continuous":
-                inverted.append(f"{name} ({lower:g} > {upper:g})")
-                unlimited = True
+            if limit.get("lower") is None and limit.get("upper") is None:
+                if kind != "continuous":
+                    no_bounds.append(name)
+                    unlimited = True
+            else:
+                lower = number(limit.get("lower", "0"), f"{where} <limit> lower", source)
+                upper = number(limit.get("upper", "0"), f"{where} <limit> upper", source)
+                if lower > upper and kind != "continuous":
+                    inverted.append(f"{name} ({lower:g} > {upper:g})")
+                    unlimited = True
             for key in ("effort", "velocity"):
-                if limit.get(key) is None:
+                if not (limit.get(key) or "").strip():
                     if kind != "continuous" and name not in no_effort:
                         no_effort.append(name)
                     limit.set(key, "0")
@@ -179,6 +184,11 @@ def _limits(result: Normalised, source: str) -> None:
             joint.set("type", "revolute")
     if missing:
         result.notes.append(f"{_joints(missing)} without <limit> read as unlimited")
+    if no_bounds:
+        result.notes.append(
+            f"{_joints(no_bounds)} with a <limit> without lower and upper read as unlimited "
+            "(urdfdom would freeze them at 0)"
+        )
     if inverted:
         result.notes.append(f"{_joints(inverted)} with lower > upper read as unlimited")
     if no_effort:
@@ -284,15 +294,17 @@ def _origin_ok(element: ElementTree.Element) -> np.ndarray | None:
 def resolve_mesh(filename: str, source: str, package_dirs: tuple[str, ...]) -> Path | None:
     """The file a mesh ``filename`` names, or None when it is not found.
 
-    ``package://NAME/rest`` is looked up in each of ``package_dirs`` (as ``dir/NAME/rest``,
+    ``package://NAME/rest`` (or Gazebo's ``model://NAME/rest``) is looked up in each of
+    ``package_dirs`` (as ``dir/NAME/rest``,
     or ``dir/rest`` when the folder itself is named NAME), then in every ancestor folder
     of the URDF file named NAME (as ``ancestor/rest``), nearest first, without a depth
     limit. ``file://`` URIs and absolute paths are used as they are; a relative path is
     relative to the URDF file's folder (the working directory for a URDF string).
     """
     origin = None if source == "<string>" else Path(source).resolve()
-    if filename.startswith("package://"):
-        package, _, rest = filename[len("package://") :].partition("/")
+    scheme = next((s for s in ("package://", "model://") if filename.startswith(s)), None)
+    if scheme is not None:
+        package, _, rest = filename[len(scheme) :].partition("/")
         candidates = []
         for folder in map(Path, package_dirs):
             candidates += [folder / package / rest]

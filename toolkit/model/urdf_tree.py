@@ -142,7 +142,7 @@ def read_urdf_text(path_or_xml: str | Path) -> tuple[str, str]:
     if len(data) > MAX_URDF_BYTES:
         raise UrdfSyntaxError(f"file larger than {MAX_URDF_BYTES} bytes", source)
     try:
-        return data.decode("utf-8"), source
+        return data.decode("utf-8-sig"), source  # -sig: a byte-order mark is not text
     except UnicodeDecodeError:
         raise UrdfSyntaxError("not UTF-8 text", source) from None
 

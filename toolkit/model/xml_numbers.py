@@ -33,7 +33,8 @@ def number(text: str | None, what: str, source: str) -> float:
         UrdfSyntaxError: Naming ``what`` when ``text`` is missing or not such a number.
     """
     if text is None or not _NUMBER.match(text.strip()):
-        raise UrdfSyntaxError(f"{what} is {text!r}, not a plain decimal number", source)
+        hint = "; the file looks like xacro: expand it first" if text and "${" in text else ""
+        raise UrdfSyntaxError(f"{what} is {text!r}, not a plain decimal number{hint}", source)
     value = float(text)
     if not math.isfinite(value):
         raise UrdfSyntaxError(f"{what} is {text!r}, not finite", source)
