@@ -85,7 +85,7 @@ def test_inspect_missing_meshes_warns_in_one_line(
     path = write_pendulum(tmp_path, with_meshes=False)
     code, _out, err = run(capsys, "inspect", str(path))
     assert code == 0
-    assert err.count("\n") == 2 and err.startswith("warning:")  # collision and visual
+    assert err.count("\n") == 1 and err.startswith("warning:")  # one line names the links
 
 
 def test_validate_json(capsys: pytest.CaptureFixture[str]) -> None:
