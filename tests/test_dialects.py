@@ -12,11 +12,14 @@ import math
 import shutil
 import warnings
 from pathlib import Path
+from xml.etree import ElementTree
 
 import coal
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import toolkit
 from toolkit.collision.link_capsules import link_capsules
@@ -39,6 +42,8 @@ from toolkit.model import (
 )
 from toolkit.model.dialects import markdown_table
 from toolkit.model.urdf_tree import UrdfTree
+
+from .random_arms import random_planar_urdf
 
 DATA = Path(__file__).parent / "data"
 ROBOT_DATA = DATA / "example-robot-data/robots/planar_description/urdf/planar2.urdf"
@@ -402,3 +407,77 @@ def test_mimic_off_the_chain_with_zero_offset_is_locked_like_any_branch() -> Non
 def test_readme_table_of_dialects_is_the_code_table() -> None:
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     assert markdown_table() in readme
+
+
+_FEATURES = ("namespace", "implicit_world", "no_limit", "inverted", "no_effort", "continuous")
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, 5),
+    tilted=st.booleans(),
+    prismatic=st.booleans(),
+    features=st.sets(st.sampled_from(_FEATURES), min_size=1),
+)
+def test_any_dialect_of_a_random_arm_is_the_same_arm(
+    seed: int, n: int, tilted: bool, prismatic: bool, features: set[str]
+) -> None:
+    rng = np.random.default_rng(seed)
+    original = random_planar_urdf(rng, n, tilted=tilted, prismatic=prismatic)
+    root = ElementTree.fromstring(original)
+    revolute = [j for j in root.findall("joint") if j.get("type") == "revolute"]
+    chosen = [j for j in revolute if rng.random() < 0.6] or revolute[:1]
+    for joint in chosen if revolute else []:
+        limit = joint.find("limit")
+        assert limit is not None
+        if "continuous" in features:
+            joint.set("type", "continuous")
+        elif "no_limit" in features:
+            joint.remove(limit)
+        elif "inverted" in features:
+            limit.set("lower", "1")
+            limit.set("upper", "0")
+    if "no_effort" in features:
+        for limit in root.iter("limit"):
+            limit.attrib.pop("effort", None)
+            limit.attrib.pop("velocity", None)
+    if "implicit_world" in features:
+        root.remove(next(link for link in root.findall("link") if link.get("name") == "world"))
+    text = ElementTree.tostring(root, encoding="unicode")
+    if "namespace" in features:
+        text = text.replace("<robot ", '<robot xmlns="http://drake.mit.edu" ', 1)
+    reference = load(original)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = load(text)
+    # one warning says what was assumed (continuous joints are plain ROS: nothing to say)
+    expected = [] if features == {"continuous"} else [DialectWarning]
+    assert [w.category for w in caught] == expected
+    assert model.joint_names == reference.joint_names
+    assert np.allclose(model.plane.normal, reference.plane.normal)
+    unlimited = (
+        {j.get("name") for j in chosen}
+        if revolute
+        and features
+        & {
+            "continuous",
+            "no_limit",
+            "inverted",
+        }
+        else set()
+    )
+    for i, name in enumerate(model.joint_names):
+        if name in unlimited:
+            assert model.lower[i] == -math.inf and model.upper[i] == math.inf
+        else:
+            assert model.lower[i] == reference.lower[i] and model.upper[i] == reference.upper[i]
+    for _ in range(3):
+        q = reference.random_configuration(rng)
+        qd = rng.normal(size=n)
+        a = toolkit.Configuration(reference, q, qd)
+        b = toolkit.Configuration(model, q, qd)
+        assert np.allclose(a.mass_matrix, b.mass_matrix, atol=1e-9, rtol=0)
+        assert np.allclose(a.nonlinear_effects, b.nonlinear_effects, atol=1e-9, rtol=0)
+        assert np.allclose(a.tip_position, b.tip_position, atol=1e-9, rtol=0)
+        assert np.allclose(a.tip_jacobian, b.tip_jacobian, atol=1e-9, rtol=0)
