@@ -400,8 +400,11 @@ def test_mimic_off_the_chain_with_zero_offset_is_locked_like_any_branch() -> Non
         load(unmimicked.format(offset="0.02"), tip="l2")
     with pytest.raises(UnsupportedJointError, match="joint 'b' <mimic>"):
         load(planar.format(offset="0"), tip="l2")
-    with pytest.raises(UrdfSyntaxError, match="names joint 'nothing', which is not defined"):
-        load(unmimicked.format(offset="0").replace('joint="f1j"', 'joint="nothing"'), tip="l2")
+    # real files name joints they do not have (example-robot-data's alex_psyonic_hands)
+    dangling = unmimicked.format(offset="0").replace('joint="f1j"', 'joint="nothing"')
+    assert load(dangling, tip="l2").chain.locked_joints == ("f1j", "f2j")
+    with pytest.raises(UnsupportedJointError, match=r"on the chain \('nothing' is not defined\)"):
+        load(planar.format(offset="0").replace('joint="a"', 'joint="nothing"'), tip="l2")
 
 
 def test_readme_table_of_dialects_is_the_code_table() -> None:
@@ -452,7 +455,9 @@ def test_any_dialect_of_a_random_arm_is_the_same_arm(
         warnings.simplefilter("always")
         model = load(text)
     # one warning says what was assumed (continuous joints are plain ROS: nothing to say)
-    expected = [] if features == {"continuous"} else [DialectWarning]
+    # (continuous replaces no_limit and inverted on the chosen joints)
+    applied = features - ({"no_limit", "inverted"} if "continuous" in features else set())
+    expected = [] if applied == {"continuous"} else [DialectWarning]
     assert [w.category for w in caught] == expected
     assert model.joint_names == reference.joint_names
     assert np.allclose(model.plane.normal, reference.plane.normal)

@@ -25,8 +25,9 @@ from toolkit.model.dialects import InertialWarning
 from toolkit.model.urdf_tree import MOVABLE_TYPES, UrdfJoint, UrdfTree
 
 LOGGER = logging.getLogger(__name__)
-#: Largest |sin| of the angle between two axes that still counts as parallel.
-PARALLEL_TOLERANCE = 1e-6
+#: Largest |sin| of the angle between two axes that still counts as parallel. Files write
+#: π/2 as 1.5708 (3.7e-6 off) or 1.570796 (3.3e-7 off); twice compounded stays below it.
+PARALLEL_TOLERANCE = 1e-5
 #: Most movable joints on a chain. Pinocchio's data for one state holds n × n × n tensors
 #: (second derivatives of the dynamics): 100 joints take about 50 MB, 300 about 1.8 GB.
 MAX_DOF = 100
@@ -225,13 +226,16 @@ def _check_mimic(tree: UrdfTree, on_path: set[str]) -> None:
     """Refuse a ``<mimic>`` the model would get wrong (coupled joints are not modelled).
 
     A mimic pair wholly off the chain is locked at zero like any joint off the chain;
-    that satisfies q_mimic = multiplier · q_master + offset only when the offset is 0.
+    that satisfies q_mimic = multiplier · q_master + offset only when the offset is 0. A
+    mimic off the chain naming a joint the file does not have is locked like the others.
     """
     for joint in tree.joints.values():
         if joint.mimic is None or joint.type not in MOVABLE_TYPES:
             continue
         if joint.name in on_path:
             why = "it is on the chain"
+            if joint.mimic not in tree.joints:
+                why = f"it is on the chain ('{joint.mimic}' is not defined)"
         elif joint.mimic in on_path:
             why = f"'{joint.mimic}' is on the chain"
         elif joint.mimic_offset != 0.0:

@@ -274,8 +274,8 @@ def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
     Raises:
         UrdfSyntaxError: Unreadable file, malformed or too deeply nested XML, more than
             :data:`MAX_LINKS` links, missing or duplicate names, unparsable numbers or
-            numbers too large for finite dynamics, joints that name links or a
-            ``<mimic>`` that names a joint the file does not have.
+            numbers too large for finite dynamics, joints that name links the file does
+            not have.
         UnsupportedJointError: Floating or planar joints.
         InertialError: A missing mass or inertia.
     """
@@ -328,12 +328,6 @@ def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
             )
         children.add(joint.child)
         joints[joint.name] = joint
-    for joint in joints.values():
-        if joint.mimic is not None and joint.mimic not in joints:
-            raise UrdfSyntaxError(
-                f"joint '{joint.name}' <mimic> names joint '{joint.mimic}', which is not defined",
-                source,
-            )
     return UrdfTree(
         name=root.get("name") or "robot",
         source=source,
