@@ -9,9 +9,10 @@ STAMP := $(VENV)/.installed
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
+	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools (first time: a few minutes, ~500 MB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev,notebooks]"
+	$(BIN)/python -m pip install --progress-bar on -e ".[dev,notebooks]"
 	touch $(STAMP)
 
 lint: setup
@@ -23,11 +24,17 @@ format: setup
 	$(BIN)/ruff format toolkit tests
 	$(BIN)/ruff check --fix toolkit tests
 
-# Debian's Chromium for the browser tests, installed only when missing.
+# Debian's Chromium for the browser tests, installed only when missing: as root, or with
+# sudo when it is there; otherwise one line says what to install.
 browser:
-	@command -v chromium >/dev/null 2>&1 || { \
-	  echo "installing chromium (Debian) for the browser tests"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; \
+	  elif command -v sudo >/dev/null 2>&1; then SUDO=sudo; \
+	  else echo "the browser tests need Chromium: install it (Debian: apt-get install chromium) and run make again" >&2; exit 1; fi; \
+	  if ! command -v apt-get >/dev/null 2>&1; then \
+	    echo "the browser tests need Chromium: install it with your system's package manager (command chromium) and run make again" >&2; exit 1; fi; \
+	  echo "installing Debian's chromium for the browser tests: $$SUDO apt-get install chromium"; \
+	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
 pytest: setup browser
 	$(BIN)/python -m pytest -q
@@ -50,4 +57,4 @@ notebooks: setup
 	$(BIN)/python notebooks/run_notebooks.py --html out/notebooks notebooks/*.ipynb
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .ruff_cache .mypy_cache
+	rm -rf $(VENV) out build .pytest_cache .ruff_cache .mypy_cache .hypothesis *.egg-info

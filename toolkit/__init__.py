@@ -7,27 +7,93 @@ Public API (see the README for a tour):
 - :class:`Configuration` — kinematics and dynamics of one state, computed once;
 - :mod:`toolkit.dynamics` — the thesis's trace-based Euler–Lagrange reference;
 - :class:`ToolkitError` and its subclasses in :mod:`toolkit.errors`.
+
+The names are imported on first use (PEP 562), so that ``python -m toolkit --help`` and
+``list`` start without loading Pinocchio, coal or matplotlib.
 """
 
 from __future__ import annotations
 
-import numpy.typing as npt
+import importlib
+from typing import TYPE_CHECKING, Any
 
-from toolkit.description import PRESETS, ArmSpec, arm_urdf_string, planar_arm, preset
 from toolkit.errors import ToolkitError
-from toolkit.kinematics import Configuration
-from toolkit.model import MissingGeometryWarning, PlanarModel, load
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
+
+    from toolkit.description import PRESETS, ArmSpec, planar_arm, preset
+    from toolkit.description import arm_urdf_string as arm_urdf_string
+    from toolkit.kinematics import Configuration
+    from toolkit.model import MissingGeometryWarning, PlanarModel, load
 
 __version__ = "0.1.0"
+
+#: Where each public name lives; imported when first asked for.
+_LAZY = {
+    "PRESETS": "toolkit.description",
+    "ArmSpec": "toolkit.description",
+    "arm_urdf_string": "toolkit.description",
+    "planar_arm": "toolkit.description",
+    "preset": "toolkit.description",
+    "Configuration": "toolkit.kinematics",
+    "MissingGeometryWarning": "toolkit.model",
+    "PlanarModel": "toolkit.model",
+    "load": "toolkit.model",
+}
+
+#: Submodules reachable as attributes (``toolkit.dynamics.EulerLagrangeReference``).
+_SUBMODULES = (
+    "analysis",
+    "benchmark",
+    "cli",
+    "collision",
+    "description",
+    "dynamics",
+    "io_utils",
+    "kinematics",
+    "model",
+    "obstacles",
+    "potentials",
+    "scenarios",
+    "simulation",
+    "solver",
+    "tasks",
+    "trajectories",
+    "validation",
+    "viewer",
+)
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name or a submodule on first use (PEP 562)."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f"toolkit.{name}")
+    else:
+        raise AttributeError(f"module 'toolkit' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
 
 
 def load_preset(name: str, gravity: npt.ArrayLike | None = None) -> PlanarModel:
     """Load a thesis arm (``arm3``, ``arm3s``, ``arm4``, ``arm6``, ``arm7``) from its spec."""
+    from toolkit.description import arm_urdf_string, preset
+    from toolkit.model import load
+
     return load(arm_urdf_string(preset(name)), gravity=gravity)
 
 
 def load_spec(spec: ArmSpec, gravity: npt.ArrayLike | None = None) -> PlanarModel:
     """Load an arm built with :func:`planar_arm` (any number of links)."""
+    from toolkit.description import arm_urdf_string
+    from toolkit.model import load
+
     return load(arm_urdf_string(spec), gravity=gravity)
 
 

@@ -1,17 +1,22 @@
-"""Parsing helpers shared by the commands: number lists and model sources."""
+"""Helpers shared by the commands: number lists, model sources and the help's defaults.
+
+numpy and the model stack are imported inside the functions, so that defining the commands
+(``--help``, ``list``) loads neither.
+"""
 
 from __future__ import annotations
 
+import argparse
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from toolkit.description.presets import PRESETS
-from toolkit.description.urdf_writer import arm_urdf_string
 from toolkit.errors import InputError
-from toolkit.model.loader import load
-from toolkit.model.planar_model import PlanarModel
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from toolkit.model.planar_model import PlanarModel
 
 
 def number_list(text: str | None, what: str, count: int, degrees: bool = False) -> np.ndarray:
@@ -20,6 +25,8 @@ def number_list(text: str | None, what: str, count: int, degrees: bool = False) 
     Raises:
         InputError: When the text is not ``count`` comma-separated finite numbers.
     """
+    import numpy as np
+
     if text is None:
         return np.zeros(count)
     parts = [p.strip() for p in text.split(",")]
@@ -36,6 +43,10 @@ def number_list(text: str | None, what: str, count: int, degrees: bool = False) 
 
 def load_model(source: str, tip: str | None, package_dirs: list[str]) -> PlanarModel:
     """Load a URDF path, or a preset name when no such file exists."""
+    from toolkit.description.presets import PRESETS
+    from toolkit.description.urdf_writer import arm_urdf_string
+    from toolkit.model.loader import load
+
     if not Path(source).exists() and source in PRESETS:
         return load(arm_urdf_string(PRESETS[source]), tip=tip)
     return load(source, tip=tip, package_dirs=package_dirs)
@@ -44,3 +55,28 @@ def load_model(source: str, tip: str | None, package_dirs: list[str]) -> PlanarM
 def finite_or_none(value: float) -> float | None:
     """JSON has no infinity: an unbounded limit is written as null."""
     return float(value) if math.isfinite(value) else None
+
+
+class DefaultsHelpFormatter(argparse.HelpFormatter):
+    """Help that ends every option's line with its default.
+
+    An option whose help already names its default (``"(default: the unique leaf)"``) is left
+    as it is, and so are flags (off unless given) and required options; a repeatable option
+    starts empty. An option whose default is ``None`` must say in its help what it means.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if (
+            "default" in text
+            or not action.option_strings
+            or action.nargs == 0
+            or action.required
+            or action.default is argparse.SUPPRESS
+        ):
+            return text
+        if action.default is None:
+            return text
+        if isinstance(action.default, list) and not action.default:
+            return f"{text} (default: none)"
+        return f"{text} (default: %(default)s)"

@@ -1,24 +1,91 @@
-"""``bench``: the cost of one controller evaluation beside the kernel calls it makes."""
+"""``bench``: the cost of one controller evaluation beside the kernel calls it makes.
+
+``bench --startup`` instead times the command line's own start: ``--help``, ``list`` and an
+argument error, each in a fresh interpreter.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
+import subprocess
+import sys
+import time
+from typing import NamedTuple
 
-from toolkit.benchmark import bench_all
 from toolkit.errors import InputError
+
+#: What ``--startup`` times: commands that must answer without loading the simulation stack.
+STARTUP_COMMANDS = (("--help",), ("list",), ("run", "--potential", "nonsense", "fig5_3"))
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
     """Register the command."""
     parser = commands.add_parser("bench", help="time one controller evaluation per preset")
-    parser.add_argument("--repeat", type=int, default=300, help="evaluations per case")
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=300,
+        help="evaluations per case (with --startup: starts per command, at most 20)",
+    )
+    parser.add_argument(
+        "--startup",
+        action="store_true",
+        help="time the start of --help, list and an argument error instead (fresh processes)",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(run=run)
 
 
+class StartupTime(NamedTuple):
+    """Wall times [s] of one command line over repeated fresh starts."""
+
+    command: str
+    median_s: float
+    min_s: float
+    max_s: float
+
+
+def startup_times(repeat: int) -> list[StartupTime]:
+    """Wall time [s] of ``python -m toolkit ARGS`` for each of :data:`STARTUP_COMMANDS`.
+
+    Each command runs ``repeat`` times in a fresh interpreter (output discarded); the record
+    holds the median, the fastest and the slowest.
+    """
+    records: list[StartupTime] = []
+    for args in STARTUP_COMMANDS:
+        times = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "toolkit", *args], capture_output=True, check=False
+            )
+            times.append(time.perf_counter() - start)
+        records.append(
+            StartupTime(" ".join(args), statistics.median(times), min(times), max(times))
+        )
+    return records
+
+
+def _run_startup(args: argparse.Namespace) -> int:
+    """Print the start-up times (or JSON)."""
+    records = startup_times(max(1, min(args.repeat, 20)))
+    if args.json:
+        print(json.dumps([r._asdict() for r in records], indent=2))
+        return 0
+    print(f"{'python -m toolkit …':<40}{'median [s]':>11}{'min [s]':>9}{'max [s]':>9}")
+    for r in records:
+        print(f"{r.command:<40}{r.median_s:>11.3f}{r.min_s:>9.3f}{r.max_s:>9.3f}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Print the table (or JSON)."""
+    if args.startup:
+        return _run_startup(args)
+    from toolkit.benchmark import bench_all
+
     if args.repeat < 10:
         raise InputError("--repeat must be at least 10")
     records = bench_all(args.repeat)

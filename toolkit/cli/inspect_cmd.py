@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Sequence
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from toolkit.cli.arguments import finite_or_none, load_model, number_list
-from toolkit.collision.scene import CollisionScene
-from toolkit.kinematics.configuration import Configuration
-from toolkit.model.planar_model import PlanarModel
-from toolkit.obstacles import Obstacle, parse_obstacles
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from toolkit.model.planar_model import PlanarModel
+    from toolkit.obstacles import Obstacle
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -40,6 +41,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def _angle_scale(model: PlanarModel, degrees: bool) -> np.ndarray:
     """Per-joint factor from SI to output units (degrees for revolute joints with --deg)."""
+    import numpy as np
+
     revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
     return np.where(revolute & degrees, 180.0 / np.pi, 1.0)
 
@@ -52,6 +55,9 @@ def report(
     obstacles: Sequence[Obstacle] = (),
 ) -> dict:
     """The JSON-ready description of ``model`` at (q, q̇), with distances to ``obstacles``."""
+    from toolkit.collision.scene import CollisionScene
+    from toolkit.kinematics.configuration import Configuration
+
     scene = CollisionScene(model, obstacles) if obstacles else None
     state = Configuration(model, q, qd, scene=scene)
     scale = _angle_scale(model, degrees)
@@ -101,6 +107,8 @@ def _matrix(rows: list[list[float]], indent: str = "    ") -> str:
 
 def format_report(data: dict) -> str:
     """The human-readable form of :func:`report`."""
+    import numpy as np
+
     unit = data["angle_unit"]
     e1, e2 = data["plane_basis"]
     lines = [
@@ -144,6 +152,10 @@ def format_report(data: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Load, evaluate at the given state, print."""
+    import numpy as np
+
+    from toolkit.obstacles import parse_obstacles
+
     model = load_model(args.urdf, args.tip, args.package_dir)
     q = number_list(args.q, "--q", model.dof, args.deg)
     qd = number_list(args.qd, "--qd", model.dof, args.deg)

@@ -11,8 +11,12 @@ import logging
 import sys
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
-from toolkit.cli import (  # one module per command
+# One module per command; each imports its heavy dependencies (numpy, Pinocchio, coal,
+# matplotlib, meshcat) only when it runs, so --help, list and argument errors start fast.
+from toolkit.cli import (
     bench_cmd,
     demo_cmd,
     inspect_cmd,
@@ -22,6 +26,7 @@ from toolkit.cli import (  # one module per command
     validate_cmd,
     view_cmd,
 )
+from toolkit.cli.arguments import DefaultsHelpFormatter
 from toolkit.errors import ToolkitError
 
 #: Exit status of a failure the toolkit reports (bad input, bad file).
@@ -30,8 +35,22 @@ EXIT_FAILURE = 2
 COMMANDS = (bench_cmd, demo_cmd, inspect_cmd, list_cmd, run_cmd, urdf_cmd, validate_cmd, view_cmd)
 
 
+#: The console script installed with the package (``[project.scripts]``).
+CONSOLE_SCRIPT = "planar-toolkit"
+
+
+def program_name(argv0: str | None = None) -> str:
+    """How the user called us: the console script by its name, else ``python -m toolkit``."""
+    name = Path(sys.argv[0] if argv0 is None else argv0).name
+    return CONSOLE_SCRIPT if name == CONSOLE_SCRIPT else "python -m toolkit"
+
+
 class _OneLineParser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line, not usage plus message."""
+    """An argument parser whose errors are one line, and whose help shows every default."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", DefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         """Print one line and exit with :data:`EXIT_FAILURE`."""
@@ -41,7 +60,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     parser = _OneLineParser(
-        prog="python -m toolkit",
+        prog=program_name(),
         description="Task-priority redundancy resolution of planar serial manipulators.",
     )
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress")

@@ -6,8 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from toolkit.scenarios.runner import run_scenario
-
 #: Exit status of a run that did not complete (a status other than "completed").
 EXIT_RUN_FAILED = 3
 
@@ -17,7 +15,11 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser("run", help="simulate a scenario (shipped name or TOML file)")
     parser.add_argument("scenario", help="shipped scenario name (see `list`) or a .toml file")
     parser.add_argument("--out", type=Path, help="output folder (default out/NAME)")
-    parser.add_argument("--potential", choices=("thesis", "clearance"), help="obstacle potential")
+    parser.add_argument(
+        "--potential",
+        choices=("thesis", "clearance"),
+        help="obstacle potential (default: the scenario's own)",
+    )
     parser.add_argument("--no-avoid", action="store_true", help="obstacles passive, not avoided")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(run=run)
@@ -38,6 +40,8 @@ class _Bar:
 
 def run(args: argparse.Namespace) -> int:
     """Run, write, summarise; exit 3 with a one-line reason when the run did not complete."""
+    from toolkit.scenarios.runner import run_scenario  # heavy: imported when the command runs
+
     bar = None if args.quiet or not sys.stderr.isatty() else _Bar()
     outcome = run_scenario(args.scenario, args.out, args.potential, args.no_avoid, progress=bar)
     if bar is not None:

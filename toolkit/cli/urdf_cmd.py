@@ -5,14 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from toolkit.description.presets import PRESETS
-from toolkit.description.urdf_writer import arm_urdf_string
 from toolkit.errors import ToolkitError
-from toolkit.io_utils import write_text_atomic
 
 
 class StaleUrdfError(ToolkitError):
-    """A committed URDF differs from what its preset generates."""
+    """A committed URDF differs from what its preset generates, or is missing."""
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -27,18 +24,32 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write ``<out>/<preset>.urdf`` for every preset, or check them with ``--check``."""
-    stale = []
+    from toolkit.description.presets import PRESETS
+    from toolkit.description.urdf_writer import arm_urdf_string
+    from toolkit.io_utils import write_text_atomic
+
+    stale: list[str] = []
+    missing: list[str] = []
     for name in sorted(PRESETS):
         path = args.out / f"{name}.urdf"
         text = arm_urdf_string(PRESETS[name])
         if args.check:
-            if not path.is_file() or path.read_text(encoding="utf-8") != text:
+            if not path.is_file():
+                missing.append(path.name)
+            elif path.read_text(encoding="utf-8") != text:
                 stale.append(str(path))
             continue
         write_text_atomic(path, text)
         print(f"wrote {path}")
-    if stale:
-        raise StaleUrdfError(f"stale URDF files (run `python -m toolkit urdf`): {', '.join(stale)}")
+    if missing or stale:
+        problems = []
+        if missing:
+            problems.append(f"missing from {args.out}: {', '.join(missing)}")
+        if stale:
+            problems.append(f"stale (differ from their presets): {', '.join(stale)}")
+        raise StaleUrdfError(
+            f"URDF files {'; '.join(problems)} (`urdf --out {args.out}` writes them)"
+        )
     if args.check:
         print(f"{len(PRESETS)} URDF files up to date in {args.out}")
     return 0

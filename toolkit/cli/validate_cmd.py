@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 
-from toolkit.validation.thesis_check import compare_all, format_table
-
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
     """Register the command."""
@@ -19,6 +17,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the comparison table (or JSON). Exit 0: a verdict is a result, not a failure."""
+    from toolkit.validation.thesis_check import compare_all, format_table
+
     rows = compare_all()
     if args.json:
         print(json.dumps([row.as_dict() for row in rows], indent=2))

@@ -5,11 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 from toolkit.cli.arguments import load_model, number_list
-from toolkit.obstacles import parse_obstacles
-from toolkit.viewer.export import export_view
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -32,6 +28,11 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load, build the scene, write the page whole or not at all."""
+    import numpy as np  # heavy imports when the command runs, not for --help
+
+    from toolkit.obstacles import parse_obstacles
+    from toolkit.viewer.export import export_view
+
     model = load_model(args.urdf, args.tip, args.package_dir)
     q = number_list(args.q, "--q", model.dof, args.deg)
     if args.deg:

@@ -1,10 +1,71 @@
-"""Scenario files of chapter 5 and users' own: schema, building, running, reporting."""
+"""Scenario files of chapter 5 and users' own: schema, building, running, reporting.
 
-from toolkit.scenarios.build import RunSetup, build, initial_tip, with_overrides
-from toolkit.scenarios.metrics import compute_metrics, verdict
-from toolkit.scenarios.registry import load_scenario, shipped_names
-from toolkit.scenarios.runner import RunOutcome, run_scenario
-from toolkit.scenarios.schema import Scenario, ScenarioError, parse_scenario, read_scenario
+The names are imported on first use (PEP 562): ``list`` reads the shipped files without
+loading the simulation stack.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from toolkit.scenarios.build import RunSetup, build, initial_tip, with_overrides
+    from toolkit.scenarios.metrics import compute_metrics, verdict
+    from toolkit.scenarios.registry import load_scenario, shipped_names
+    from toolkit.scenarios.runner import RunOutcome, run_scenario
+    from toolkit.scenarios.schema import Scenario, ScenarioError, parse_scenario, read_scenario
+
+#: Where each public name lives.
+_LAZY = {
+    "RunOutcome": "runner",
+    "RunSetup": "build",
+    "Scenario": "schema",
+    "ScenarioError": "schema",
+    "build": "build",
+    "compute_metrics": "metrics",
+    "initial_tip": "build",
+    "load_scenario": "registry",
+    "parse_scenario": "schema",
+    "read_scenario": "schema",
+    "run_scenario": "runner",
+    "shipped_names": "registry",
+    "verdict": "metrics",
+    "with_overrides": "build",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use (PEP 562)."""
+    if name not in _LAZY:
+        raise AttributeError(f"module 'toolkit.scenarios' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"toolkit.scenarios.{_LAZY[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+class _Package(types.ModuleType):
+    """This package, whose ``build`` stays the function when the submodule ``build`` loads.
+
+    Importing a submodule sets it as an attribute of its package; with lazy names that would
+    replace the function :func:`~toolkit.scenarios.build.build` by its module. The module
+    stays in ``sys.modules["toolkit.scenarios.build"]``.
+    """
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
 
 __all__ = [
     "RunOutcome",

@@ -1,4 +1,8 @@
-"""The figures of a run: stroboscopic arm poses (as the thesis draws them) and time series."""
+"""The figures of a run: stroboscopic arm poses (as the thesis draws them) and time series.
+
+Every title names the scenario, what drives the null space and the control level; names from
+scenario and URDF files are drawn as plain text (:func:`~toolkit.scenarios.labels.plain_text`).
+"""
 
 from __future__ import annotations
 
@@ -13,12 +17,36 @@ from matplotlib.patches import Polygon as PolygonPatch
 
 from toolkit.kinematics.configuration import Configuration
 from toolkit.scenarios.build import RunSetup
+from toolkit.scenarios.labels import control_label, plain_text, potential_label, time_unit
+from toolkit.scenarios.metrics import SETTLING_FRACTION
 from toolkit.simulation.result import SimulationResult
 
 #: Colours of the thesis's figures: active obstacles green, inactive red.
 ACTIVE_COLOUR = "#2e9d4a"
 INACTIVE_COLOUR = "#d64541"
 ARM_COLOUR = "#e07020"
+#: One colour per obstacle in the time series (matplotlib's "tab10" without orange and green,
+#: which the arm and the active obstacles use in the arm figure).
+OBSTACLE_COLOURS = (
+    "#1f77b4",
+    "#d62728",
+    "#9467bd",
+    "#8c564b",
+    "#e377c2",
+    "#7f7f7f",
+    "#bcbd22",
+    "#17becf",
+)
+
+
+def _title(setup: RunSetup, result: SimulationResult) -> str:
+    """``fig5_5 (Fig. 5.5) — clearance potential + P_J, acceleration level`` and the status."""
+    scenario = setup.scenario
+    figure = f" (Fig. {scenario.figure})" if scenario.figure else ""
+    return plain_text(
+        f"{scenario.name}{figure} — {potential_label(scenario)}, {control_label(scenario)}\n"
+        f"{result.status}"
+    )
 
 
 def _png(figure: plt.Figure) -> bytes:
@@ -44,7 +72,7 @@ def arm_figure(setup: RunSetup, result: SimulationResult, poses: int = 14) -> by
             )
         )
         centre = np.mean(obstacle.vertices(), axis=0)
-        axes.annotate(obstacle.name, centre, ha="center", va="center", fontsize=8)
+        axes.annotate(plain_text(obstacle.name), centre, ha="center", va="center", fontsize=8)
     state = Configuration(setup.model, setup.q0)
     indices = np.unique(np.linspace(0, len(result.t) - 1, poses).astype(int))
     for rank, index in enumerate(indices):
@@ -73,41 +101,60 @@ def arm_figure(setup: RunSetup, result: SimulationResult, poses: int = 14) -> by
     axes.grid(alpha=0.3)
     axes.set_xlabel("x [m]")
     axes.set_ylabel("y [m]")
-    scenario = setup.scenario
-    potential = scenario.control["potential"] if scenario.avoids else "no avoidance"
-    axes.set_title(
-        f"{scenario.name} (Fig. {scenario.figure}) — {potential}\n{result.status}", fontsize=9
-    )
+    axes.set_title(_title(setup, result), fontsize=9)
     axes.legend(loc="best", fontsize=8)
     return _png(figure)
 
 
 def timeseries_figure(setup: RunSetup, result: SimulationResult) -> bytes:
-    """PNG: tracking error, clearance per obstacle, manipulability and joint angles vs time."""
-    figure, axes = plt.subplots(4, 1, figsize=(6.4, 8.0), sharex=True)
-    axes[0].semilogy(result.t, np.maximum(result.tracking_error, 1e-12))
-    axes[0].axhline(1e-3, color="grey", ls=":", lw=0.8)
-    axes[0].set_ylabel("tracking error [m]")
-    for k, name in enumerate(result.obstacle_names):
-        active = setup.obstacles[k].active
-        axes[1].plot(
-            result.t,
-            result.min_distance_by_obstacle[:, k],
-            color=ACTIVE_COLOUR if active else INACTIVE_COLOUR,
-            ls="-" if active else "--",
-            label=f"{name} ({'active' if active else 'inactive'})",
-        )
-    axes[1].axhline(0.0, color="k", lw=0.8)
-    axes[1].set_ylabel("min clearance [m]")
-    if result.obstacle_names:
-        axes[1].legend(fontsize=7, loc="best")
-    axes[2].plot(result.t, result.manipulability)
-    axes[2].set_ylabel("manipulability w [m²]")
-    axes[3].plot(result.t, np.degrees(result.q))
-    axes[3].set_ylabel("joint angles [deg]")
-    axes[3].set_xlabel("time [scenario unit]")
+    """PNG: tracking error, clearance per obstacle, manipulability and joint angles vs time.
+
+    One colour per obstacle (solid when active, dashed when inactive); no clearance panel
+    when the scenario has no obstacles. The time axis is in the scenario's unit; the shaded
+    start is the settling time the report's tracking error leaves out.
+    """
+    scenario = setup.scenario
+    unit = time_unit(scenario)
+    has_obstacles = len(result.obstacle_names) > 0
+    rows = 4 if has_obstacles else 3
+    figure, axes = plt.subplots(rows, 1, figsize=(6.4, 2.0 * rows + 0.6), sharex=True)
+    error_axis, manipulability_axis, joints_axis = axes[0], axes[-2], axes[-1]
+    settling = SETTLING_FRACTION * scenario.trajectory["duration"]
+    error_axis.axvspan(
+        result.t[0],
+        settling,
+        color="grey",
+        alpha=0.15,
+        label=f"first {SETTLING_FRACTION:.0%} (settling, not scored)",
+    )
+    error_axis.semilogy(result.t, np.maximum(result.tracking_error, 1e-12), label="|e|")
+    error_axis.axhline(1e-3, color="grey", ls=":", lw=0.8, label="1 mm")
+    error_axis.set_ylabel("tracking error [m]")
+    error_axis.legend(fontsize=7, loc="best")
+    if has_obstacles:
+        clearance_axis = axes[1]
+        for k, name in enumerate(result.obstacle_names):
+            active = setup.obstacles[k].active
+            clearance_axis.plot(
+                result.t,
+                result.min_distance_by_obstacle[:, k],
+                color=OBSTACLE_COLOURS[k % len(OBSTACLE_COLOURS)],
+                ls="-" if active else "--",
+                label=plain_text(f"{name} ({'active' if active else 'inactive'})"),
+            )
+        clearance_axis.axhline(0.0, color="k", lw=0.8)
+        clearance_axis.set_ylabel("min clearance [m]")
+        clearance_axis.legend(fontsize=7, loc="best", ncol=min(3, len(result.obstacle_names)))
+    manipulability_axis.plot(result.t, result.manipulability)
+    manipulability_axis.set_ylabel("manipulability w [m²]")
+    angles = np.degrees(result.q)
+    for j in range(angles.shape[1]):
+        joints_axis.plot(result.t, angles[:, j], label=f"q{j + 1}")
+    joints_axis.set_ylabel("joint angles [deg]")
+    joints_axis.set_xlabel(f"time [{unit}]")
+    joints_axis.legend(fontsize=7, loc="best", ncol=min(4, angles.shape[1]))
     for axis in axes:
         axis.grid(alpha=0.3)
-    axes[0].set_title(f"{setup.scenario.name}: {result.status}", fontsize=9)
+    error_axis.set_title(_title(setup, result), fontsize=9)
     figure.tight_layout()
     return _png(figure)

@@ -12,13 +12,18 @@ from pathlib import Path
 from typing import Any
 
 from toolkit.io_utils import write_text_atomic
+from toolkit.scenarios.labels import potential_label, time_unit
 from toolkit.scenarios.registry import load_scenario, shipped_names
-from toolkit.scenarios.runner import run_scenario
 
 
 @dataclass(frozen=True)
 class ReportRow:
-    """One run of the report."""
+    """One run of the report.
+
+    ``potential`` is the obstacle potential of the run (``"none"`` without avoidance, as in
+    its folder name); ``null_space`` says what drives the null space (``"p = −w"``), and
+    ``time_unit`` is the scenario's.
+    """
 
     name: str
     potential: str
@@ -26,6 +31,17 @@ class ReportRow:
     claim: str
     notes: str
     metrics: dict[str, Any]
+    null_space: str = ""
+    time_unit: str = "min"
+
+    @property
+    def label(self) -> str:
+        """The run's potential as the report shows it.
+
+        The obstacle potential, or what drives the null space of a run without avoidance
+        (``"p = −w"``, not ``"none"``).
+        """
+        return self.null_space if self.potential == "none" and self.null_space else self.potential
 
 
 def plan() -> list[tuple[str, str]]:
@@ -39,12 +55,21 @@ def plan() -> list[tuple[str, str]]:
 
 
 def _run(job: tuple[str, str, str]) -> ReportRow:
+    from toolkit.scenarios.runner import run_scenario  # the simulation stack, when running
+
     name, potential, out = job
     folder = Path(out) / "runs" / f"{name}-{potential}"
     outcome = run_scenario(name, folder, None if potential == "none" else potential)
     scenario = outcome.setup.scenario
     return ReportRow(
-        name, potential, f"runs/{name}-{potential}", scenario.claim, scenario.notes, outcome.metrics
+        name,
+        potential,
+        f"runs/{name}-{potential}",
+        scenario.claim,
+        scenario.notes,
+        outcome.metrics,
+        null_space=potential_label(scenario),
+        time_unit=time_unit(scenario),
     )
 
 
@@ -84,7 +109,7 @@ def _row(row: ReportRow) -> str:
     verdict = "**yes**" if m["reproduced"] else f"no: {m['verdict']}"
     inactive = ", ".join(m["collided_inactive"]) or "—"
     return (
-        f"| {row.name} | {m['figure']} | {row.potential} | {verdict} | {m['status']} | "
+        f"| {row.name} | {m['figure']} | {row.label} | {verdict} | {m['status']} | "
         f"{_mm_small(m['max_tracking_error'])} | {_mm(m['min_clearance'])} | "
         f"{'yes' if m['collided'] else 'no'} | {inactive} | "
         f"{math.degrees(m['joint_limit_margin_min']):.1f} | "
@@ -93,8 +118,26 @@ def _row(row: ReportRow) -> str:
     )
 
 
+def _manipulability_course(m: dict[str, Any]) -> str:
+    """How w went, in words: where it started, its lowest value (if below the start), its end.
+
+    Values are compared as printed (3 decimals), so the text never says w fell to the value
+    it started at.
+    """
+    start, lowest, final = (
+        f"{m['manipulability_curve']['0']:.3f}",
+        f"{m['manipulability_min']:.3f}",
+        f"{m['manipulability_final']:.3f}",
+    )
+    if lowest == start:
+        return f"w starts at {start} m², its lowest value, and ends at {final} m²"
+    return f"w starts at {start} m², falls to {lowest} m² at its lowest and ends at {final} m²"
+
+
 def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
     """The Markdown report."""
+    from toolkit.scenarios.metrics import SETTLING_FRACTION  # metrics loads the simulation
+
     lines = [
         "# Chapter 5 of the thesis, reproduced",
         "",
@@ -103,14 +146,16 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
         "clearance potential on true whole-link distances; scenarios without avoidance run once.",
         "",
         "*Reproduced* means: the run completes, the tip error stays below 1 mm after the first "
-        "10 % of the run, the joints stay inside their limits, and what the thesis's figure "
+        f"{SETTLING_FRACTION:.0%} of the run (the settling time the tracking error column "
+        "leaves out), the joints stay inside their limits, and what the thesis's figure "
         "shows holds by the true geometry — no link overlaps an active obstacle, the links do "
         "pass through the inactive ones where the figure shows it, and for Figs. 5.14/5.15 the "
         "manipulability stays near (5.14 b) or far below (5.14 a) the largest value reachable "
         "with the tip on the line. Clearances are true signed distances of whole links "
         "(capsules of radius 0.02 m) over every integration step; lengths in mm, angles in deg.",
         "",
-        "| scenario | fig. | potential | reproduced | status | max tracking error [mm] | "
+        "| scenario | fig. | potential | reproduced | status | max tracking error after the "
+        f"first {SETTLING_FRACTION:.0%} [mm] | "
         "min clearance, active [mm] | collided (active) | hit (inactive) | joint-limit margin "
         "[deg] | w min / final [m²] | wall [s] |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
@@ -130,7 +175,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
             m = r.metrics
             passive = set(m["collided_inactive"])
             detail = "; ".join(
-                f"{name}: link {info['link']} from t = {info['time']:.3g}"
+                f"{name}: {info['link']} from t = {info['time']:.3g} {r.time_unit}"
                 for name, info in m["collisions"].items()
                 if name not in passive
             )
@@ -154,15 +199,14 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
             m = r.metrics
             along = ", ".join(f"{w:.3f}" for w in m["manipulability_max_along_line"].values())
             lines.append(
-                f"- **{r.name}**: w starts at {m['manipulability_curve']['0']:.3f}, falls to "
-                f"{m['manipulability_min']:.3f} at its lowest and ends at "
-                f"{m['manipulability_final']:.3f} m²; after the first 10 %, w / (largest w "
+                f"- **{r.name}** ({r.label}): {_manipulability_course(m)}; after the first "
+                f"{SETTLING_FRACTION:.0%}, w / (largest w "
                 f"reachable with the tip on the line) lies in "
                 f"[{m['manipulability_ratio_min_after_settling']:.2f}, "
                 f"{m['manipulability_ratio_max_after_settling']:.2f}]. Largest w on the line: "
                 f"{along} m² (start to end); the arm's global maximum is "
                 f"{m['manipulability_max_global']:.3f} m², out of reach with the tip this close "
-                "to the base. w(t): "
+                f"to the base. w(t), t in {r.time_unit}: "
                 + ", ".join(f"{w:.3f} at {t}" for t, w in m["manipulability_curve"].items())
                 + "."
             )
@@ -170,7 +214,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
     lines += ["## Runs", ""]
     for r in rows:
         lines += [
-            f"### {r.name} — {r.potential}",
+            f"### {r.name} — {r.label}",
             "",
             f"Thesis's claim: {r.claim}",
             "",

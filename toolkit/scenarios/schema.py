@@ -37,7 +37,9 @@ _TOP = {
 #: What a run should show, for the report's verdict.
 EXPECTATIONS = ("track", "avoid", "pass_through", "escape_singularity", "stay_singular")
 _ARM = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
-_TRAJECTORY = {"start", "end", "duration", "profile"}
+_TRAJECTORY = {"start", "end", "duration", "profile", "time_unit"}
+#: Time units a scenario may name (a label for figures and reports; the numbers are unitless).
+TIME_UNITS = ("s", "min", "h")
 _OBSTACLE = {
     "rect": {"shape", "name", "center", "size", "angle_deg", "active"},
     "circle": {"shape", "name", "center", "radius", "active"},
@@ -270,6 +272,7 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         "end": _numbers(trajectory, "end", "[trajectory]", 2),
         "duration": _number(trajectory, "duration", "[trajectory]", True),
         "profile": _choice(trajectory, "profile", "[trajectory]", ("cubic", "linear"), "cubic"),
+        "time_unit": _choice(trajectory, "time_unit", "[trajectory]", TIME_UNITS, "min"),
     }
     entries = data.get("obstacles", [])
     if not isinstance(entries, list):

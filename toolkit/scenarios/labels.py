@@ -1,0 +1,53 @@
+r"""Words for figures and reports: what drives a run's null space, its control level, its unit.
+
+Names from scenario files are data: :func:`plain_text` keeps matplotlib from reading a
+``$…$`` in them as mathtext (a name ``$\undefinedmacro$`` would otherwise fail to draw).
+"""
+
+from __future__ import annotations
+
+from toolkit.scenarios.schema import Scenario
+
+#: The potential each secondary objective adds to the null space.
+_SECONDARY_POTENTIALS = {
+    "joint_limits": "P_J",
+    "manipulability": "p = −w",
+}
+#: The obstacle potentials by their scenario name.
+_OBSTACLE_POTENTIALS = {
+    "thesis": "thesis potential P_o",
+    "clearance": "clearance potential",
+}
+
+
+def potential_label(scenario: Scenario) -> str:
+    """What drives the null space, e.g. ``"clearance potential + P_J"`` or ``"p = −w"``.
+
+    Obstacles first (the thesis's midpoint potential (5.12) or the clearance potential), then
+    the joint-limit potential (5.13) and the manipulability potential p = −w (5.16);
+    ``"none (minimum norm)"`` when the null space is left unused.
+    """
+    parts = []
+    if scenario.avoids:
+        parts.append(_OBSTACLE_POTENTIALS[scenario.control["potential"]])
+    parts += [_SECONDARY_POTENTIALS[s] for s in scenario.control["secondary"] if s != "obstacles"]
+    return " + ".join(parts) if parts else "none (minimum norm)"
+
+
+def control_label(scenario: Scenario) -> str:
+    """``"velocity level"`` or ``"acceleration level"``, the solver's level (4.18 / 4.17)."""
+    return f"{scenario.control['level']} level"
+
+
+def time_unit(scenario: Scenario) -> str:
+    """The scenario's time unit (``[trajectory].time_unit``: ``"min"`` by default)."""
+    return str(scenario.trajectory.get("time_unit", "min"))
+
+
+def plain_text(text: str) -> str:
+    r"""``text`` as matplotlib shows it literally: every ``$`` escaped (no mathtext).
+
+    Matplotlib parses text between unescaped dollar signs as mathtext; ``\$`` is a literal
+    dollar sign, and outside mathtext a backslash is an ordinary character.
+    """
+    return text.replace("$", r"\$")
