@@ -43,9 +43,11 @@ def _title(setup: RunSetup, result: SimulationResult) -> str:
     """``fig5_5 (Fig. 5.5) — clearance potential + P_J, acceleration level`` and the status."""
     scenario = setup.scenario
     figure = f" (Fig. {scenario.figure})" if scenario.figure else ""
+    status = result.status
+    reason = f": {status.reason}" if status.reason else ""
     return plain_text(
         f"{scenario.name}{figure} — {potential_label(scenario)}, {control_label(scenario)}\n"
-        f"{result.status}"
+        f"{status.code} at t = {status.time:.4g} {time_unit(scenario)}{reason}"
     )
 
 
@@ -57,9 +59,27 @@ def _png(figure: plt.Figure) -> bytes:
 
 
 def arm_figure(setup: RunSetup, result: SimulationResult, poses: int = 14) -> bytes:
-    """PNG: obstacles, the desired and traced tip paths, and arm poses over the run."""
+    """PNG of :func:`arm_plot`."""
+    return _png(arm_plot(setup, result, poses))
+
+
+def timeseries_figure(setup: RunSetup, result: SimulationResult) -> bytes:
+    """PNG of :func:`timeseries_plot`."""
+    return _png(timeseries_plot(setup, result))
+
+
+def _obstacle_colour(index: int) -> str:
+    return OBSTACLE_COLOURS[index % len(OBSTACLE_COLOURS)]
+
+
+def arm_plot(setup: RunSetup, result: SimulationResult, poses: int = 14) -> plt.Figure:
+    """Obstacles, the desired and traced tip paths, and arm poses over the run.
+
+    Obstacles are filled green when active and red when inactive, as in the thesis; each
+    name is written in the obstacle's colour of the time series.
+    """
     figure, axes = plt.subplots(figsize=(6.4, 5.6))
-    for obstacle in setup.obstacles:
+    for k, obstacle in enumerate(setup.obstacles):
         colour = ACTIVE_COLOUR if obstacle.active else INACTIVE_COLOUR
         axes.add_patch(
             PolygonPatch(
@@ -72,7 +92,15 @@ def arm_figure(setup: RunSetup, result: SimulationResult, poses: int = 14) -> by
             )
         )
         centre = np.mean(obstacle.vertices(), axis=0)
-        axes.annotate(plain_text(obstacle.name), centre, ha="center", va="center", fontsize=8)
+        axes.annotate(
+            plain_text(obstacle.name),
+            centre,
+            ha="center",
+            va="center",
+            fontsize=8,
+            fontweight="bold",
+            color=_obstacle_colour(k),
+        )
     state = Configuration(setup.model, setup.q0)
     indices = np.unique(np.linspace(0, len(result.t) - 1, poses).astype(int))
     for rank, index in enumerate(indices):
@@ -103,11 +131,11 @@ def arm_figure(setup: RunSetup, result: SimulationResult, poses: int = 14) -> by
     axes.set_ylabel("y [m]")
     axes.set_title(_title(setup, result), fontsize=9)
     axes.legend(loc="best", fontsize=8)
-    return _png(figure)
+    return figure
 
 
-def timeseries_figure(setup: RunSetup, result: SimulationResult) -> bytes:
-    """PNG: tracking error, clearance per obstacle, manipulability and joint angles vs time.
+def timeseries_plot(setup: RunSetup, result: SimulationResult) -> plt.Figure:
+    """Tracking error, clearance per obstacle, manipulability and joint angles vs time.
 
     One colour per obstacle (solid when active, dashed when inactive); no clearance panel
     when the scenario has no obstacles. The time axis is in the scenario's unit; the shaded
@@ -138,7 +166,7 @@ def timeseries_figure(setup: RunSetup, result: SimulationResult) -> bytes:
             clearance_axis.plot(
                 result.t,
                 result.min_distance_by_obstacle[:, k],
-                color=OBSTACLE_COLOURS[k % len(OBSTACLE_COLOURS)],
+                color=_obstacle_colour(k),
                 ls="-" if active else "--",
                 label=plain_text(f"{name} ({'active' if active else 'inactive'})"),
             )
@@ -157,4 +185,4 @@ def timeseries_figure(setup: RunSetup, result: SimulationResult) -> bytes:
         axis.grid(alpha=0.3)
     error_axis.set_title(_title(setup, result), fontsize=9)
     figure.tight_layout()
-    return _png(figure)
+    return figure

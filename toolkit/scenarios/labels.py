@@ -21,16 +21,21 @@ _OBSTACLE_POTENTIALS = {
 
 
 def potential_label(scenario: Scenario) -> str:
-    """What drives the null space, e.g. ``"clearance potential + P_J"`` or ``"p = −w"``.
+    """What drives the null space, e.g. ``"clearance potential + P_J + D"`` or ``"p = −w"``.
 
-    Obstacles first (the thesis's midpoint potential (5.12) or the clearance potential), then
-    the joint-limit potential (5.13) and the manipulability potential p = −w (5.16);
-    ``"none (minimum norm)"`` when the null space is left unused.
+    Obstacles first (the thesis's midpoint potential P_o (5.12) or the clearance potential),
+    then the joint-limit potential P_J (5.13) and the manipulability potential p = −w (5.16);
+    at acceleration level the dissipation D (5.14) always acts. ``"none (minimum norm)"``
+    when nothing does (velocity level without a potential).
     """
     parts = []
     if scenario.avoids:
         parts.append(_OBSTACLE_POTENTIALS[scenario.control["potential"]])
-    parts += [_SECONDARY_POTENTIALS[s] for s in scenario.control["secondary"] if s != "obstacles"]
+    parts += [
+        _SECONDARY_POTENTIALS[s] for s in scenario.control["secondary"] if s != "obstacles"
+    ]
+    if scenario.control["level"] == "acceleration":
+        parts.append("D" if parts else "D only")
     return " + ".join(parts) if parts else "none (minimum norm)"
 
 
