@@ -147,3 +147,35 @@ def test_a_tex_name_is_drawn_as_text(tmp_path: Path) -> None:
         assert _legend_texts(figure.axes[1]) == [plain_text(f"{TEX_NAME} O (active)")]
     finally:
         plt.close(figure)
+
+
+def test_report_says_where_w_started_and_names_the_null_space(tmp_path: Path) -> None:
+    from toolkit.scenarios.report import ReportRow, _manipulability_course, render
+
+    rising = {
+        "manipulability_curve": {"0": 0.0561, "1": 0.3},
+        "manipulability_min": 0.0558,
+        "manipulability_final": 0.315,
+    }
+    assert _manipulability_course(rising) == (
+        "w starts at 0.056 m², its lowest value, and ends at 0.315 m²"
+    )
+    falling = dict(rising, manipulability_min=0.02)
+    assert "falls to 0.020 m² at its lowest" in _manipulability_course(falling)
+
+    path = tmp_path / "mine.toml"
+    path.write_text(MINIMAL)
+    outcome = run_scenario(path, tmp_path / "run", potential="thesis")
+    metrics = dict(
+        outcome.metrics,
+        collided=True,
+        min_clearance=-0.01,
+        collisions={"O1": {"link": "link1", "time": 0.05, "depth": 0.01}},
+        collided_inactive=[],
+    )
+    row = ReportRow("mine", "thesis", "runs/mine-thesis", "claim", "notes", metrics)
+    text = render([row], 1.0, 1)
+    assert "max tracking error after the first 10 % [mm]" in text
+    assert "O1: link1 from t = 0.05 min" in text and "link link1" not in text
+    quiet = ReportRow("w", "none", "runs/w-none", "c", "n", metrics, null_space="p = −w")
+    assert quiet.label == "p = −w" and row.label == "thesis"

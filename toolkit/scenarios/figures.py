@@ -153,7 +153,7 @@ def timeseries_plot(setup: RunSetup, result: SimulationResult) -> plt.Figure:
         settling,
         color="grey",
         alpha=0.15,
-        label=f"first {SETTLING_FRACTION:.0%} (settling, not scored)",
+        label=f"first {100 * SETTLING_FRACTION:g} % (settling, not scored)",
     )
     error_axis.semilogy(result.t, np.maximum(result.tracking_error, 1e-12), label="|e|")
     error_axis.axhline(1e-3, color="grey", ls=":", lw=0.8, label="1 mm")

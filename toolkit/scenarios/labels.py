@@ -31,9 +31,7 @@ def potential_label(scenario: Scenario) -> str:
     parts = []
     if scenario.avoids:
         parts.append(_OBSTACLE_POTENTIALS[scenario.control["potential"]])
-    parts += [
-        _SECONDARY_POTENTIALS[s] for s in scenario.control["secondary"] if s != "obstacles"
-    ]
+    parts += [_SECONDARY_POTENTIALS[s] for s in scenario.control["secondary"] if s != "obstacles"]
     if scenario.control["level"] == "acceleration":
         parts.append("D" if parts else "D only")
     return " + ".join(parts) if parts else "none (minimum norm)"

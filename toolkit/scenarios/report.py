@@ -146,7 +146,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
         "clearance potential on true whole-link distances; scenarios without avoidance run once.",
         "",
         "*Reproduced* means: the run completes, the tip error stays below 1 mm after the first "
-        f"{SETTLING_FRACTION:.0%} of the run (the settling time the tracking error column "
+        f"{100 * SETTLING_FRACTION:g} % of the run (the settling time the tracking error column "
         "leaves out), the joints stay inside their limits, and what the thesis's figure "
         "shows holds by the true geometry — no link overlaps an active obstacle, the links do "
         "pass through the inactive ones where the figure shows it, and for Figs. 5.14/5.15 the "
@@ -155,7 +155,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
         "(capsules of radius 0.02 m) over every integration step; lengths in mm, angles in deg.",
         "",
         "| scenario | fig. | potential | reproduced | status | max tracking error after the "
-        f"first {SETTLING_FRACTION:.0%} [mm] | "
+        f"first {100 * SETTLING_FRACTION:g} % [mm] | "
         "min clearance, active [mm] | collided (active) | hit (inactive) | joint-limit margin "
         "[deg] | w min / final [m²] | wall [s] |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
@@ -200,7 +200,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
             along = ", ".join(f"{w:.3f}" for w in m["manipulability_max_along_line"].values())
             lines.append(
                 f"- **{r.name}** ({r.label}): {_manipulability_course(m)}; after the first "
-                f"{SETTLING_FRACTION:.0%}, w / (largest w "
+                f"{100 * SETTLING_FRACTION:g} %, w / (largest w "
                 f"reachable with the tip on the line) lies in "
                 f"[{m['manipulability_ratio_min_after_settling']:.2f}, "
                 f"{m['manipulability_ratio_max_after_settling']:.2f}]. Largest w on the line: "
