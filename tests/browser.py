@@ -88,8 +88,10 @@ def run_page(
     dump_dom: bool = False,
     proxy_port: int | None = None,
     size: tuple[int, int] = (800, 600),
+    fragment: str = "",
 ) -> str:
-    """Load ``page`` with a virtual-time budget; return the DOM when ``dump_dom``."""
+    """Load ``page`` (with ``#fragment`` when given) with a virtual-time budget; return the
+    DOM when ``dump_dom``."""
     with tempfile.TemporaryDirectory() as profile:
         command = [
             chromium(),
@@ -107,7 +109,7 @@ def run_page(
             command.append(f"--screenshot={screenshot}")
         if dump_dom:
             command.append("--dump-dom")
-        command.append(page.resolve().as_uri())
+        command.append(page.resolve().as_uri() + (f"#{fragment}" if fragment else ""))
         result = subprocess.run(command, capture_output=True, text=True, timeout=120)
         if result.returncode != 0:
             raise RuntimeError(f"chromium failed ({result.returncode}): {result.stderr[-500:]}")

@@ -108,6 +108,8 @@ def test_screenshot_shows_the_arm(tmp_path: Path) -> None:
 
 
 def test_animation_moves_and_reaches_no_network(tmp_path: Path) -> None:
+    """Frames at two playback times (``#t=…``, drawn at once, not left to the browser's
+    animation frames) differ where the arm moved; one time twice gives one frame."""
     scenario = tmp_path / "mine.toml"
     scenario.write_text(MINIMAL)
     outcome = run_scenario(scenario, tmp_path / "run")
@@ -115,16 +117,20 @@ def test_animation_moves_and_reaches_no_network(tmp_path: Path) -> None:
     assert page.is_file()
     trap = ProxyTrap()
     try:
-        shots = []
-        for budget in (500, 6000):
-            png = tmp_path / f"t{budget}.png"
-            run_page(page, budget, screenshot=png, proxy_port=trap.port)
-            shots.append(imread(png)[..., :3])
+        shots = {}
+        for name, seconds in (("early", 0.0), ("late", 10.0), ("late again", 10.0)):
+            png = tmp_path / f"{name}.png"
+            run_page(page, 2000, screenshot=png, proxy_port=trap.port, fragment=f"t={seconds}")
+            shots[name] = imread(png)[..., :3]
     finally:
         trap.close()
     assert trap.page_requests() == []  # only Chromium's own update/time/accounts requests
-    difference = np.abs(shots[0] - shots[1]).max(axis=2)
-    assert np.sum(difference > 0.2) > 200  # the arm moved between the two virtual times
+    moved = np.abs(shots["early"] - shots["late"]).max(axis=2)
+    assert np.sum(moved > 0.2) > 200  # the arm moved between the two playback times
+    assert _orange_pixels(tmp_path / "early.png") > 200  # and is drawn in both
+    assert _orange_pixels(tmp_path / "late.png") > 200
+    same = np.abs(shots["late"] - shots["late again"]).max(axis=2)
+    assert np.sum(same > 0.2) < 20  # the same time gives the same frame
 
 
 def test_the_network_trap_catches_a_page_that_fetches(tmp_path: Path) -> None:

@@ -49,7 +49,8 @@ def export_animation(
     """Write a run as a meshcat animation (play, pause, scrub in the viewer's controls).
 
     The run is resampled to ``seconds × fps`` frames (at most one per recorded sample), so
-    every shipped scenario's file stays small whatever its duration.
+    every shipped scenario's file stays small whatever its duration. The page opened as
+    ``animation.html#t=2.5`` shows the frame at playback time 2.5 s (of ``seconds``), paused.
     """
     builder = SceneBuilder(model)
     builder.add_arm(result.q[0])

@@ -5,6 +5,11 @@ No meshcat server is started. The scene is a list of meshcat commands (the dicts
 replayed into ``viewer.handle_command_bytearray`` when the page loads — the same commands a
 live viewer would receive over its websocket. The page fetches nothing: three.js and the
 viewer come inline from the installed meshcat package.
+
+An animated page opened with a time in its URL fragment, ``animation.html#t=2.5``, shows the
+animation paused at that playback time [s] (0 to its length, 10 s for a run) and drawn at
+once, without waiting for the browser's animation frames; changing the fragment moves it.
+Without a fragment the animation plays.
 """
 
 from __future__ import annotations
@@ -44,6 +49,17 @@ scene.forEach(function (encoded) {{
   for (var i = 0; i < text.length; i++) {{ bytes[i] = text.charCodeAt(i); }}
   viewer.handle_command_bytearray(bytes);
 }});
+// "#t=2.5": pause the animation at playback time 2.5 s and draw that frame now.
+function showFragmentTime() {{
+  var match = /(?:^#|&)t=([0-9]*\\.?[0-9]+)/.exec(window.location.hash);
+  if (match === null || viewer.animator.actions.length === 0) {{ return; }}
+  viewer.animator.pause();
+  viewer.animator.seek(parseFloat(match[1]));
+  viewer.animator.display_progress(parseFloat(match[1]));
+  viewer.render();
+}}
+showFragmentTime();
+window.addEventListener("hashchange", showFragmentTime);
 </script>
 </body>
 </html>
