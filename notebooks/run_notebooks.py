@@ -6,6 +6,7 @@ python notebooks/run_notebooks.py [--html DIR] notebooks/*.ipynb
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -13,9 +14,15 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+#: Where a notebook writes its exports (HTML views, runs); default ``../out/notebooks``.
+OUT_VARIABLE = "PLANAR_TOOLKIT_NOTEBOOK_OUT"
 
-def execute(path: Path, timeout: int = 600) -> nbformat.NotebookNode:
-    """Run every cell of ``path`` in a fresh kernel, in the notebook's folder."""
+
+def execute(path: Path, timeout: int = 600, out: Path | None = None) -> nbformat.NotebookNode:
+    """Run every cell of ``path`` in a fresh kernel, in the notebook's folder.
+
+    With ``out``, the notebook writes its exports there instead of ``out/notebooks``.
+    """
     notebook = nbformat.read(path, as_version=4)
     client = NotebookClient(
         notebook,
@@ -23,7 +30,10 @@ def execute(path: Path, timeout: int = 600) -> nbformat.NotebookNode:
         kernel_name="python3",
         resources={"metadata": {"path": str(path.parent)}},
     )
-    client.execute()
+    env = dict(os.environ)
+    if out is not None:
+        env[OUT_VARIABLE] = str(Path(out).resolve())
+    client.execute(env=env)
     return notebook
 
 

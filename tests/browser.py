@@ -20,6 +20,10 @@ FLAGS = [
     "--disable-default-apps",
     "--disable-extensions",
     "--mute-audio",
+    # Chromium's optimisation-guide service (hints and models from
+    # optimizationguide-pa.googleapis.com) is the browser's, not the page's: off.
+    "--disable-features=OptimizationGuideModelDownloading,OptimizationHintsFetching,"
+    "OptimizationTargetPrediction,OptimizationHints",
 ]
 
 
@@ -32,8 +36,15 @@ def chromium() -> str:
     raise RuntimeError("no chromium on PATH: run `make browser` (Debian package chromium)")
 
 
-#: Hosts Chromium itself contacts on start (seen with a blank page).
-BROWSER_HOSTS = ("update.googleapis.com", "accounts.google.com", "clients2.google.com")
+#: Hosts Chromium itself contacts on start (seen with a blank page), and its optimisation
+#: guide, which Chromium 156 contacted a few seconds into some runs on a busy machine (the
+#: flags above turn it off; it stays listed for builds that ignore them).
+BROWSER_HOSTS = (
+    "update.googleapis.com",
+    "accounts.google.com",
+    "clients2.google.com",
+    "optimizationguide-pa.googleapis.com",
+)
 
 
 class ProxyTrap:

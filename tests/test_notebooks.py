@@ -1,4 +1,7 @@
-"""The notebooks run headless, top to bottom; a failing cell fails the test."""
+"""The notebooks run headless, top to bottom; a failing cell fails the test.
+
+Their exports (HTML views, runs) go to a temporary folder, not ``out/notebooks``.
+"""
 
 from __future__ import annotations
 
@@ -7,15 +10,24 @@ from pathlib import Path
 
 import pytest
 
-NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = ROOT / "notebooks"
 sys.path.insert(0, str(NOTEBOOKS))
 
 from run_notebooks import execute  # noqa: E402
 
 
+def _listing(folder: Path) -> dict[str, int]:
+    """Files under ``folder`` with their sizes (empty when there is no such folder)."""
+    if not folder.is_dir():
+        return {}
+    return {str(p.relative_to(folder)): p.stat().st_size for p in folder.rglob("*") if p.is_file()}
+
+
 @pytest.mark.parametrize("path", sorted(NOTEBOOKS.glob("*.ipynb")), ids=lambda p: p.stem)
-def test_notebook_runs(path: Path) -> None:
-    notebook = execute(path)
+def test_notebook_runs(path: Path, tmp_path: Path) -> None:
+    before = _listing(ROOT / "out" / "notebooks")
+    notebook = execute(path, out=tmp_path)
     errors = [
         o
         for c in notebook.cells
@@ -25,6 +37,8 @@ def test_notebook_runs(path: Path) -> None:
     ]
     assert not errors
     assert any(c.get("outputs") for c in notebook.cells if c.cell_type == "code")
+    assert any(tmp_path.iterdir())  # it wrote its exports here
+    assert _listing(ROOT / "out" / "notebooks") == before  # and nothing into the checkout
 
 
 def test_four_studies_are_shipped_without_outputs() -> None:

@@ -131,7 +131,9 @@ def test_joint_limit_is_a_status(integrator: str) -> None:
     start = _tip(model, q0)
     line = straight_line(start, (0.4, 0.6), 1.0)  # needs far more bend than ±0.6 rad
     controller = TaskPriorityController(model, [TipPositionTask(line, gain=10.0)], "velocity")
-    settings = SimulationSettings(1.0, dt=1e-3, samples=10, integrator=integrator)  # type: ignore[arg-type]
+    # Short samples and a coarse largest step: a step into the limit is halved up to
+    # max_halvings times, each retry re-integrating its sample from the start.
+    settings = SimulationSettings(1.0, dt=1e-2, samples=100, integrator=integrator)  # type: ignore[arg-type]
     result = Simulator(controller, settings, line).run(q0)
     assert result.status.code == "joint_limit"
     assert 0.0 < result.status.time < 1.0
