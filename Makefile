@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
-	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools (first time: a few minutes, ~500 MB)"
+	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools (the first time: a few minutes, about 1 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on -e ".[dev,notebooks]"
@@ -33,7 +33,7 @@ browser:
 	  else echo "the browser tests need Chromium: install it (Debian: apt-get install chromium) and run make again" >&2; exit 1; fi; \
 	  if ! command -v apt-get >/dev/null 2>&1; then \
 	    echo "the browser tests need Chromium: install it with your system's package manager (command chromium) and run make again" >&2; exit 1; fi; \
-	  echo "installing Debian's chromium for the browser tests: $$SUDO apt-get install chromium"; \
+	  echo "installing Debian's chromium for the browser tests: $${SUDO:+sudo }apt-get install chromium"; \
 	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
 pytest: setup browser

@@ -130,5 +130,11 @@ def test_urdf_check_outside_the_repository_says_missing(
 def test_bench_startup_reports_each_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--startup", "--repeat", "1", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert [r["command"] for r in rows] == ["--help", "list", "run --potential nonsense fig5_3"]
+    assert [r["command"] for r in rows] == [
+        "(python -c pass)",
+        "--help",
+        "list",
+        "run --potential nonsense fig5_3",
+    ]
     assert all(0 < r["min_s"] <= r["median_s"] <= r["max_s"] for r in rows)
+    assert all(r["cpu_median_s"] > 0 for r in rows)

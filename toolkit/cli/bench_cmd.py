@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import statistics
 import subprocess
 import sys
@@ -39,31 +40,42 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 class StartupTime(NamedTuple):
-    """Wall times [s] of one command line over repeated fresh starts."""
+    """Times [s] of one command line over repeated fresh starts.
+
+    Wall time (median, fastest, slowest) and the median CPU time (user + system) of the
+    process: on a busy machine the wall time includes waiting for a core, the CPU time not.
+    """
 
     command: str
     median_s: float
     min_s: float
     max_s: float
+    cpu_median_s: float
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def startup_times(repeat: int) -> list[StartupTime]:
-    """Wall time [s] of ``python -m toolkit ARGS`` for each of :data:`STARTUP_COMMANDS`.
+    """Times [s] of ``python -m toolkit ARGS`` for each of :data:`STARTUP_COMMANDS`.
 
-    Each command runs ``repeat`` times in a fresh interpreter (output discarded); the record
-    holds the median, the fastest and the slowest.
+    Each command runs ``repeat`` times in a fresh interpreter (output discarded). The first
+    record is the bare interpreter (``python -c pass``), the floor under every other.
     """
     records: list[StartupTime] = []
-    for args in STARTUP_COMMANDS:
-        times = []
+    commands = [("-c", "pass"), *(("-m", "toolkit", *args) for args in STARTUP_COMMANDS)]
+    for command in commands:
+        wall, cpu = [], []
         for _ in range(repeat):
-            start = time.perf_counter()
-            subprocess.run(
-                [sys.executable, "-m", "toolkit", *args], capture_output=True, check=False
-            )
-            times.append(time.perf_counter() - start)
+            start, start_cpu = time.perf_counter(), _children_cpu()
+            subprocess.run([sys.executable, *command], capture_output=True, check=False)
+            wall.append(time.perf_counter() - start)
+            cpu.append(_children_cpu() - start_cpu)
+        name = " ".join(command[2:]) if command[0] == "-m" else "(python -c pass)"
         records.append(
-            StartupTime(" ".join(args), statistics.median(times), min(times), max(times))
+            StartupTime(name, statistics.median(wall), min(wall), max(wall), statistics.median(cpu))
         )
     return records
 
@@ -74,9 +86,15 @@ def _run_startup(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps([r._asdict() for r in records], indent=2))
         return 0
-    print(f"{'python -m toolkit …':<40}{'median [s]':>11}{'min [s]':>9}{'max [s]':>9}")
+    print(
+        f"{'python -m toolkit …':<34}{'wall median [s]':>16}{'min [s]':>9}{'max [s]':>9}"
+        f"{'CPU median [s]':>16}"
+    )
     for r in records:
-        print(f"{r.command:<40}{r.median_s:>11.3f}{r.min_s:>9.3f}{r.max_s:>9.3f}")
+        print(
+            f"{r.command:<34}{r.median_s:>16.3f}{r.min_s:>9.3f}{r.max_s:>9.3f}"
+            f"{r.cpu_median_s:>16.3f}"
+        )
     return 0
 
 
