@@ -37,7 +37,8 @@ def test_notebook_runs(path: Path, tmp_path: Path) -> None:
     ]
     assert not errors
     assert any(c.get("outputs") for c in notebook.cells if c.cell_type == "code")
-    assert any(tmp_path.iterdir())  # it wrote its exports here
+    if "OUT /" in path.read_text(encoding="utf-8"):  # a notebook that exports a page
+        assert any(tmp_path.iterdir())  # wrote it here
     assert _listing(ROOT / "out" / "notebooks") == before  # and nothing into the checkout
 
 
