@@ -105,7 +105,7 @@ def test_no_clearance_panel_without_obstacles_and_the_unit_in_seconds() -> None:
     [
         ("fig5_14b", "p = −w", "velocity level"),
         ("fig5_14a", "none (minimum norm)", "velocity level"),
-        ("fig5_2", "D only", "acceleration level"),
+        ("fig5_2", "no potential, damping D only", "acceleration level"),
         ("fig5_5", "thesis potential P_o + P_J + D", "acceleration level"),
         ("fig5_12", "thesis potential P_o + P_J", "velocity level"),
     ],

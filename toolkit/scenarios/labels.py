@@ -33,7 +33,7 @@ def potential_label(scenario: Scenario) -> str:
         parts.append(_OBSTACLE_POTENTIALS[scenario.control["potential"]])
     parts += [_SECONDARY_POTENTIALS[s] for s in scenario.control["secondary"] if s != "obstacles"]
     if scenario.control["level"] == "acceleration":
-        parts.append("D" if parts else "D only")
+        parts.append("D" if parts else "no potential, damping D only")
     return " + ".join(parts) if parts else "none (minimum norm)"
 
 
