@@ -20,6 +20,10 @@ FLAGS = [
     "--disable-default-apps",
     "--disable-extensions",
     "--mute-audio",
+    # Chromium's optimisation-guide service (hints and models from
+    # optimizationguide-pa.googleapis.com) is the browser's, not the page's: off.
+    "--disable-features=OptimizationGuideModelDownloading,OptimizationHintsFetching,"
+    "OptimizationTargetPrediction,OptimizationHints",
 ]
 
 
@@ -32,8 +36,15 @@ def chromium() -> str:
     raise RuntimeError("no chromium on PATH: run `make browser` (Debian package chromium)")
 
 
-#: Hosts Chromium itself contacts on start (seen with a blank page).
-BROWSER_HOSTS = ("update.googleapis.com", "accounts.google.com", "clients2.google.com")
+#: Hosts Chromium itself contacts on start (seen with a blank page), and its optimisation
+#: guide, which Chromium 156 contacted a few seconds into some runs on a busy machine (the
+#: flags above turn it off; it stays listed for builds that ignore them).
+BROWSER_HOSTS = (
+    "update.googleapis.com",
+    "accounts.google.com",
+    "clients2.google.com",
+    "optimizationguide-pa.googleapis.com",
+)
 
 
 class ProxyTrap:
@@ -88,8 +99,10 @@ def run_page(
     dump_dom: bool = False,
     proxy_port: int | None = None,
     size: tuple[int, int] = (800, 600),
+    fragment: str = "",
 ) -> str:
-    """Load ``page`` with a virtual-time budget; return the DOM when ``dump_dom``."""
+    """Load ``page`` (with ``#fragment`` when given) with a virtual-time budget; return the
+    DOM when ``dump_dom``."""
     with tempfile.TemporaryDirectory() as profile:
         command = [
             chromium(),
@@ -107,7 +120,7 @@ def run_page(
             command.append(f"--screenshot={screenshot}")
         if dump_dom:
             command.append("--dump-dom")
-        command.append(page.resolve().as_uri())
+        command.append(page.resolve().as_uri() + (f"#{fragment}" if fragment else ""))
         result = subprocess.run(command, capture_output=True, text=True, timeout=120)
         if result.returncode != 0:
             raise RuntimeError(f"chromium failed ({result.returncode}): {result.stderr[-500:]}")

@@ -1,24 +1,109 @@
-"""``bench``: the cost of one controller evaluation beside the kernel calls it makes."""
+"""``bench``: the cost of one controller evaluation beside the kernel calls it makes.
+
+``bench --startup`` instead times the command line's own start: ``--help``, ``list`` and an
+argument error, each in a fresh interpreter.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from typing import NamedTuple
 
-from toolkit.benchmark import bench_all
 from toolkit.errors import InputError
+
+#: What ``--startup`` times: commands that must answer without loading the simulation stack.
+STARTUP_COMMANDS = (("--help",), ("list",), ("run", "--potential", "nonsense", "fig5_3"))
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
     """Register the command."""
     parser = commands.add_parser("bench", help="time one controller evaluation per preset")
-    parser.add_argument("--repeat", type=int, default=300, help="evaluations per case")
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=300,
+        help="evaluations per case (with --startup: starts per command, at most 20)",
+    )
+    parser.add_argument(
+        "--startup",
+        action="store_true",
+        help="time the start of --help, list and an argument error instead (fresh processes)",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.set_defaults(run=run)
 
 
+class StartupTime(NamedTuple):
+    """Times [s] of one command line over repeated fresh starts.
+
+    Wall time (median, fastest, slowest) and the median CPU time (user + system) of the
+    process: on a busy machine the wall time includes waiting for a core, the CPU time not.
+    """
+
+    command: str
+    median_s: float
+    min_s: float
+    max_s: float
+    cpu_median_s: float
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def startup_times(repeat: int) -> list[StartupTime]:
+    """Times [s] of ``python -m toolkit ARGS`` for each of :data:`STARTUP_COMMANDS`.
+
+    Each command runs ``repeat`` times in a fresh interpreter (output discarded). The first
+    record is the bare interpreter (``python -c pass``), the floor under every other.
+    """
+    records: list[StartupTime] = []
+    commands = [("-c", "pass"), *(("-m", "toolkit", *args) for args in STARTUP_COMMANDS)]
+    for command in commands:
+        wall, cpu = [], []
+        for _ in range(repeat):
+            start, start_cpu = time.perf_counter(), _children_cpu()
+            subprocess.run([sys.executable, *command], capture_output=True, check=False)
+            wall.append(time.perf_counter() - start)
+            cpu.append(_children_cpu() - start_cpu)
+        name = " ".join(command[2:]) if command[0] == "-m" else "(python -c pass)"
+        records.append(
+            StartupTime(name, statistics.median(wall), min(wall), max(wall), statistics.median(cpu))
+        )
+    return records
+
+
+def _run_startup(args: argparse.Namespace) -> int:
+    """Print the start-up times (or JSON)."""
+    records = startup_times(max(1, min(args.repeat, 20)))
+    if args.json:
+        print(json.dumps([r._asdict() for r in records], indent=2))
+        return 0
+    print(
+        f"{'python -m toolkit …':<34}{'wall median [s]':>16}{'min [s]':>9}{'max [s]':>9}"
+        f"{'CPU median [s]':>16}"
+    )
+    for r in records:
+        print(
+            f"{r.command:<34}{r.median_s:>16.3f}{r.min_s:>9.3f}{r.max_s:>9.3f}"
+            f"{r.cpu_median_s:>16.3f}"
+        )
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Print the table (or JSON)."""
+    if args.startup:
+        return _run_startup(args)
+    from toolkit.benchmark import bench_all
+
     if args.repeat < 10:
         raise InputError("--repeat must be at least 10")
     records = bench_all(args.repeat)

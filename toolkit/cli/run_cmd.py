@@ -6,11 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from toolkit.scenarios.budget import estimate
-from toolkit.scenarios.registry import load_scenario
-from toolkit.scenarios.runner import run_scenario
-from toolkit.text import escape
-
 #: Exit status of a run that did not complete (a status other than "completed").
 EXIT_RUN_FAILED = 3
 
@@ -30,7 +25,11 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser("run", help="simulate a scenario (shipped name or TOML file)")
     parser.add_argument("scenario", help="shipped scenario name (see `list`) or a .toml file")
     parser.add_argument("--out", type=Path, help="output folder (default out/NAME)")
-    parser.add_argument("--potential", choices=("thesis", "clearance"), help="obstacle potential")
+    parser.add_argument(
+        "--potential",
+        choices=("thesis", "clearance"),
+        help="obstacle potential (default: the scenario's own)",
+    )
     parser.add_argument("--no-avoid", action="store_true", help="obstacles passive, not avoided")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument(
@@ -65,6 +64,12 @@ class _Bar:
 
 def run(args: argparse.Namespace) -> int:
     """Run, write, summarise; exit 3 with a one-line reason when the run did not complete."""
+    # heavy: imported when the command runs, not for --help
+    from toolkit.scenarios.budget import estimate
+    from toolkit.scenarios.registry import load_scenario
+    from toolkit.scenarios.runner import run_scenario
+    from toolkit.text import escape
+
     bar = None
     if not args.quiet and sys.stderr.isatty():
         bar = _Bar(estimate(load_scenario(args.scenario)).describe())
