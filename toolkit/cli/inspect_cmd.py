@@ -110,6 +110,8 @@ def report(
 
 def _clean(values: object) -> list:
     """Rounded to 6 decimals for printing, without ``-0.0``."""
+    import numpy as np
+
     return (np.round(np.asarray(values, dtype=float), 6) + 0.0).tolist()
 
 
@@ -119,8 +121,6 @@ def _matrix(rows: list[list[float]], indent: str = "    ") -> str:
 
 def format_report(data: dict) -> str:
     """The human-readable form of :func:`report`."""
-    import numpy as np
-
     unit = data["angle_unit"]
     e1, e2 = data["plane_basis"]
     lines = [

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from toolkit.text import escape
+
 #: Exit status of a run that did not complete (a status other than "completed").
 EXIT_RUN_FAILED = 3
 
@@ -68,7 +70,6 @@ def run(args: argparse.Namespace) -> int:
     from toolkit.scenarios.budget import estimate
     from toolkit.scenarios.registry import load_scenario
     from toolkit.scenarios.runner import run_scenario
-    from toolkit.text import escape
 
     bar = None
     if not args.quiet and sys.stderr.isatty():
