@@ -14,7 +14,6 @@ from typing import Any
 from toolkit.outputs import check_file, check_folder, write_file
 from toolkit.scenarios.labels import potential_label, time_unit
 from toolkit.scenarios.registry import load_scenario, shipped_names
-from toolkit.scenarios.runner import RUN_FILES, run_scenario
 
 
 @dataclass(frozen=True)
@@ -56,6 +55,8 @@ def plan() -> list[tuple[str, str]]:
 
 
 def _run(job: tuple[str, str, str, bool]) -> ReportRow:
+    from toolkit.scenarios.runner import run_scenario  # the simulation stack, when running
+
     name, potential, out, force = job
     folder = Path(out) / "runs" / f"{name}-{potential}"
     outcome = run_scenario(name, folder, None if potential == "none" else potential, force=force)
@@ -83,6 +84,8 @@ def run_all(
     Every run folder and ``REPORT.md`` is checked first (:mod:`toolkit.outputs`): nothing
     runs when one of them may not be written (an earlier demo's need ``force``).
     """
+    from toolkit.scenarios.runner import RUN_FILES
+
     pairs = plan()
     check_file(Path(out).resolve() / "REPORT.md", force)
     for name, potential in pairs:
