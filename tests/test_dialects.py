@@ -9,6 +9,7 @@ states; every refusal is one line that names the element and why.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import warnings
 from pathlib import Path
@@ -486,3 +487,17 @@ def test_any_dialect_of_a_random_arm_is_the_same_arm(
         assert np.allclose(a.nonlinear_effects, b.nonlinear_effects, atol=1e-9, rtol=0)
         assert np.allclose(a.tip_position, b.tip_position, atol=1e-9, rtol=0)
         assert np.allclose(a.tip_jacobian, b.tip_jacobian, atol=1e-9, rtol=0)
+
+
+def test_threads_loading_at_once_keep_the_real_stderr(capfd: pytest.CaptureFixture[str]) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    def load_one(_: int) -> int:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return load(DATA / "capsule_reacher.urdf").dof
+
+    with ThreadPoolExecutor(4) as pool:
+        assert list(pool.map(load_one, range(8))) == [2] * 8
+    os.write(2, b"still here\n")
+    assert capfd.readouterr().err == "still here\n"

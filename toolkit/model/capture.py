@@ -20,6 +20,7 @@ import os
 import re
 import sys
 import tempfile
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -28,6 +29,9 @@ from dataclasses import dataclass, field
 _LOCATION = re.compile(r"^\s*at line \d+ in ")
 #: The level prefix console_bridge puts on a message (``Error:   …``).
 _LEVEL = re.compile(r"^\s*(Error|Warning|Info|Debug):\s*")
+#: Descriptor 2 is process-wide: one redirection at a time (threads loading models at once
+#: would otherwise save and restore each other's redirections and lose the real stderr).
+_REDIRECTING = threading.RLock()
 
 
 @dataclass
@@ -69,22 +73,23 @@ def native_stderr() -> Iterator[CapturedStderr]:
     closed), nothing is redirected and the record stays empty.
     """
     captured = CapturedStderr()
-    try:
-        sys.stderr.flush()
-    except (OSError, ValueError, AttributeError):  # a closed or missing sys.stderr
-        pass
-    try:
-        saved = os.dup(2)
-    except OSError:
-        yield captured
-        return
-    with tempfile.TemporaryFile() as sink:
+    with _REDIRECTING:
         try:
-            os.dup2(sink.fileno(), 2)
+            sys.stderr.flush()
+        except (OSError, ValueError, AttributeError):  # a closed or missing sys.stderr
+            pass
+        try:
+            saved = os.dup(2)
+        except OSError:
             yield captured
-        finally:
-            _flush_c_streams()
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            captured.text = sink.read().decode("utf-8", errors="replace")
+            return
+        with tempfile.TemporaryFile() as sink:
+            try:
+                os.dup2(sink.fileno(), 2)
+                yield captured
+            finally:
+                _flush_c_streams()
+                os.dup2(saved, 2)
+                os.close(saved)
+                sink.seek(0)
+                captured.text = sink.read().decode("utf-8", errors="replace")
