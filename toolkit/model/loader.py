@@ -17,7 +17,7 @@ from toolkit.errors import ChainError, InputError, ModelMismatchError, UrdfSynta
 from toolkit.model.capture import native_stderr
 from toolkit.model.chain import KinematicChain, build_chain
 from toolkit.model.dialects import DialectWarning, MissingGeometryWarning, ParserMessageWarning
-from toolkit.model.normalise import CapsuleGeometry, GeometryPlan, prepare_geometry
+from toolkit.model.geometry_description import CapsuleGeometry, GeometryPlan, prepare_geometry
 from toolkit.model.planar_model import PlanarModel
 from toolkit.model.plane import Plane, find_plane
 from toolkit.model.urdf_tree import UrdfTree, parse_urdf
