@@ -212,12 +212,24 @@ def test_bad_obstacle_spec(spec: str, capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_bench_json(capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = run(capsys, "bench", "--repeat", "10", "--json")
+    code, out, _ = run(capsys, "bench", "--repeat", "10", "--json", "--arms", "arm3,planar15")
     assert code == 0
     rows = json.loads(out)
     assert len(rows) == 12
-    assert set(rows[0]) == {"arm", "obstacles", "eval_us", "kernel_us", "ratio"}
-    assert {(r["arm"], r["obstacles"]) for r in rows} == {
-        (a, o) for a in ("arm3", "arm4", "arm6", "arm7") for o in (0, 1, 3)
+    assert set(rows[0]) == {
+        "arm",
+        "dof",
+        "level",
+        "potential",
+        "obstacles",
+        "eval_us",
+        "kernel_us",
+        "ratio",
+    }
+    assert {(r["arm"], r["dof"], r["level"], r["potential"]) for r in rows} == {
+        (a, n, level, p)
+        for a, n in (("arm3", 3), ("planar15", 15))
+        for level in ("acceleration", "velocity")
+        for p in ("clearance", "thesis", "manipulability")
     }
     assert all(r["kernel_us"] > 0 and r["eval_us"] > 0 for r in rows)

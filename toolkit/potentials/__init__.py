@@ -5,6 +5,7 @@ from toolkit.potentials.clearance import ClearancePotential
 from toolkit.potentials.dissipation import Dissipation
 from toolkit.potentials.joint_limits import JointLimitPotential, symmetric_limits
 from toolkit.potentials.manipulability import ManipulabilityPotential
+from toolkit.potentials.posture import PosturePotential
 from toolkit.potentials.thesis_obstacle import ThesisObstaclePotential, contour
 from toolkit.potentials.weighted_sum import WeightedSum
 
@@ -13,6 +14,7 @@ __all__ = [
     "Dissipation",
     "JointLimitPotential",
     "ManipulabilityPotential",
+    "PosturePotential",
     "Potential",
     "PotentialDomainError",
     "ThesisObstaclePotential",
