@@ -1,4 +1,5 @@
-"""One controller evaluation calls each Pinocchio and coal kernel once (no work done twice)."""
+"""One controller evaluation calls each Pinocchio and coal kernel at most once (no work done
+twice), and none that it does not need."""
 
 from __future__ import annotations
 
@@ -8,24 +9,26 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from toolkit.benchmark import _controller
+from toolkit.benchmark import _controller, arm_model, build_controller
+from toolkit.potentials import ThesisObstaclePotential
 
 KERNELS = (
     "forwardKinematics",
     "computeJointJacobians",
     "updateFramePlacements",
+    "getFrameJacobian",
+    "getJointJacobian",
+    "getFrameClassicalAcceleration",
     "crba",
     "rnea",
+    "aba",
+    "computeGeneralizedGravity",
     "updateGeometryPlacements",
     "computeDistances",
-    "getFrameClassicalAcceleration",
 )
 
 
-def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch) -> None:
-    controller = _controller("arm4", 3)
-    q, qd = np.array([-1.2, 0.5, -0.4, 0.8]), np.full(4, 0.1)  # clear of every obstacle
-    controller.evaluate(0.3, q, qd)  # warm up
+def _count(monkeypatch: pytest.MonkeyPatch, evaluate) -> Counter[str]:
     calls: Counter[str] = Counter()
     for name in KERNELS:
         original = getattr(pin, name)
@@ -35,5 +38,52 @@ def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch) -
             return _original(*args, **kwargs)
 
         monkeypatch.setattr(pin, name, counting)
-    controller.evaluate(0.3, q, qd)
-    assert dict(calls) == dict.fromkeys(KERNELS, 1)
+    evaluate()
+    return calls
+
+
+def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch) -> None:
+    controller = _controller("arm4", 3)
+    q, qd = np.array([-1.2, 0.5, -0.4, 0.8]), np.full(4, 0.1)  # clear of every obstacle
+    controller.evaluate(0.3, q, qd)  # warm up
+    calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q, qd))
+    once = {
+        "forwardKinematics",
+        "computeJointJacobians",
+        "updateFramePlacements",
+        "getFrameJacobian",
+        "getFrameClassicalAcceleration",
+        "aba",
+        "updateGeometryPlacements",
+        "computeDistances",
+    }
+    assert dict(calls) == dict.fromkeys(once, 1)
+
+
+def test_velocity_level_thesis_potential_needs_kinematics_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    model = arm_model("arm7")
+    controller = build_controller(model, "velocity", "thesis")
+    potential = next(
+        p for p in controller.tasks[1].potentials if isinstance(p, ThesisObstaclePotential)
+    )  # type: ignore[attr-defined]
+    q = np.radians([170.0, 0.0, -160.0, -10.0, 0.0, -20.0, 30.0])
+    controller.evaluate(0.3, q)
+    contours = Counter[str]()
+    original = potential._evaluate
+
+    def counting(points):
+        contours["evaluate"] += 1
+        return original(points)
+
+    monkeypatch.setattr(potential, "_evaluate", counting)
+    calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q))
+    once = {
+        "forwardKinematics",
+        "computeJointJacobians",
+        "updateFramePlacements",
+        "getFrameJacobian",
+    }
+    assert dict(calls) == dict.fromkeys(once, 1)
+    assert contours["evaluate"] == 1  # the domain check and the gradient share the contours

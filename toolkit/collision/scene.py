@@ -159,6 +159,10 @@ class CollisionScene:
                 self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
                 self._pairs.append((i, k))
         self.geometry_data = pin.GeometryData(self.geometry_model)
+        #: [link, j]: whether joint j moves the link (it comes before the link's joint).
+        self._moves = np.arange(model.dof)[None, :] < np.array(
+            [c.joint_id for c in self.capsules], dtype=int
+        ).reshape(-1, 1)
         for request in self.geometry_data.distanceRequests:
             request.enable_signed_distance = True
             # coal's default (1e-6) leaves errors of that order in d, which finite
@@ -220,47 +224,61 @@ class CollisionScene:
         model = self.model.model
         plane = self.model.plane
         n_links, n_obstacles, n = len(self.capsules), len(self.obstacles), q.size
-        distance = np.zeros((n_links, n_obstacles))
-        p1 = np.zeros((n_links, n_obstacles, 3))
-        p2 = np.zeros((n_links, n_obstacles, 3))
-        normal = np.zeros((n_links, n_obstacles, 3))
-        if n_obstacles:
-            pin.updateGeometryPlacements(model, model_data, self.geometry_model, self.geometry_data)
-            pin.computeDistances(self.geometry_model, self.geometry_data)
-            for index, result in enumerate(self.geometry_data.distanceResults):
-                i, k = divmod(index, n_obstacles)
-                if not _plausible(result):
-                    result = self._retry(index)
-                distance[i, k] = result.min_distance
-                p1[i, k] = result.getNearestPoint1()
-                p2[i, k] = result.getNearestPoint2()
-                normal[i, k] = result.normal
-            out_of_plane = np.abs(normal @ plane.normal)
-            if np.any(out_of_plane > _IN_PLANE):
-                bad = np.unravel_index(int(np.argmax(out_of_plane)), out_of_plane.shape)
-                raise DistanceError(
-                    f"coal resolved link '{self.capsules[int(bad[0])].link}' and obstacle "
-                    f"'{self.obstacles[int(bad[1])].name}' along the plane normal (normal "
-                    f"{np.round(normal[bad], 6).tolist()}, d = {distance[bad]:.6g} m); "
-                    "the distance is not an in-plane one"
-                )
-        # ∂d/∂q = −nᵀ (J_v + J_ω × r) = −nᵀJ_v − (r × n)ᵀJ_ω, r = p₁ − joint origin.
-        if n_obstacles:
-            world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-            J6 = np.array(
-                [pin.getJointJacobian(model, model_data, c.joint_id, world) for c in self.capsules]
+        pairs = n_links * n_obstacles
+        if not n_obstacles:
+            empty = np.zeros((n_links, 0, 2))
+            return LinkObstacleDistances(
+                distance=np.zeros((n_links, 0)),
+                link_points=empty,
+                obstacle_points=empty.copy(),
+                normals=empty.copy(),
+                gradient=np.zeros((n_links, 0, n)),
+                link_names=self.link_names,
+                obstacle_names=self.obstacle_names,
             )
-            origins = np.array([model_data.oMi[c.joint_id].translation for c in self.capsules])
-            moment = cross(p1 - origins[:, None, :], normal)
-            gradient = -(
-                np.einsum("lok,lkn->lon", normal, J6[:, :3])
-                + np.einsum("lok,lkn->lon", moment, J6[:, 3:])
+        pin.updateGeometryPlacements(model, model_data, self.geometry_model, self.geometry_data)
+        pin.computeDistances(self.geometry_model, self.geometry_data)
+        flat_distance = np.empty(pairs)
+        flat_p1 = np.empty((pairs, 3))
+        flat_normal = np.empty((pairs, 3))
+        for index, result in enumerate(self.geometry_data.distanceResults):
+            flat_distance[index] = result.min_distance
+            flat_normal[index] = result.normal
+            flat_p1[index] = result.getNearestPoint1()
+        # coal's witness points satisfy p₂ = p₁ + d n (for overlapping pairs too).
+        flat_p2 = flat_p1 + flat_distance[:, None] * flat_normal
+        plausible = (
+            np.isfinite(flat_distance)
+            & (np.abs(flat_distance) < _IMPLAUSIBLE)
+            & (np.abs(np.sqrt(np.einsum("pk,pk->p", flat_normal, flat_normal)) - 1.0) < 1e-6)
+        )
+        for pair in np.flatnonzero(~plausible):
+            retried = self._retry(int(pair))
+            flat_distance[pair] = retried.min_distance
+            flat_normal[pair] = retried.normal
+            flat_p1[pair] = retried.getNearestPoint1()
+            flat_p2[pair] = retried.getNearestPoint2()
+        distance = flat_distance.reshape(n_links, n_obstacles)
+        p1 = flat_p1.reshape(n_links, n_obstacles, 3)
+        p2 = flat_p2.reshape(n_links, n_obstacles, 3)
+        normal = flat_normal.reshape(n_links, n_obstacles, 3)
+        out_of_plane = np.abs(normal @ plane.normal)
+        if np.any(out_of_plane > _IN_PLANE):
+            bad = np.unravel_index(int(np.argmax(out_of_plane)), out_of_plane.shape)
+            raise DistanceError(
+                f"coal resolved link '{self.capsules[int(bad[0])].link}' and obstacle "
+                f"'{self.obstacles[int(bad[1])].name}' along the plane normal (normal "
+                f"{np.round(normal[bad], 6).tolist()}, d = {distance[bad]:.6g} m); "
+                "the distance is not an in-plane one"
             )
-        else:
-            gradient = np.zeros((n_links, 0, n))
-        link_points = plane.to_plane(p1.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
-        obstacle_points = plane.to_plane(p2.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
-        normals = plane.to_plane(normal.reshape(-1, 3).T).T.reshape(n_links, n_obstacles, 2)
+        # ∂d/∂q = −nᵀ J_{p₁} with J_{p₁}[:, j] = v_j + ω_j × p₁ from the world joint
+        # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
+        J = np.asarray(model_data.J).reshape(6, -1)
+        moment = cross(p1, normal)
+        gradient = -(normal @ J[:3] + moment @ J[3:]) * self._moves[:, None, :]
+        link_points = p1 @ plane.basis
+        obstacle_points = p2 @ plane.basis
+        normals = normal @ plane.basis
         return LinkObstacleDistances(
             distance=distance,
             link_points=link_points,

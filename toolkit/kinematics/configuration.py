@@ -10,8 +10,9 @@ All positions are in plane coordinates (metres along e1, e2 of
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -25,6 +26,26 @@ if TYPE_CHECKING:
     from toolkit.collision.scene import CollisionScene, LinkObstacleDistances
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+_T = TypeVar("_T")
+
+
+class _state_property(cached_property[_T]):  # noqa: N801 (a decorator, like its base)
+    """``functools.cached_property`` without its lock (Python 3.11 takes one per access).
+
+    A Configuration is read from one thread, and :meth:`Configuration.update` clears these.
+    """
+
+    def __get__(self, instance, owner=None):
+        if instance is None:
+            return self
+        cache = instance.__dict__
+        name = self.attrname
+        if name in cache:
+            return cache[name]
+        value = cache[name] = self.func(instance)
+        return value
 
 
 def _vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
@@ -61,6 +82,18 @@ class Configuration:
         self.model = model
         self.scene = scene
         self.data = model.model.createData()
+        # The dynamics algorithms get data of their own: ABA and RNEA write joint
+        # velocities and accelerations, which the kinematics of update() must keep.
+        self._dynamics = model.model.createData()
+        #: Per-state results that other objects derive from this state (see :meth:`cached`).
+        self._memo: dict[Hashable, object] = {}
+        frames = model.model.frames
+        #: Pinocchio joint each midpoint frame rides on (columns j < parent move it).
+        self._midpoint_parents = np.array(
+            [int(frames[i].parentJoint) for i in model.midpoint_frame_ids], dtype=int
+        )
+        self._zeros = np.zeros(model.dof)
+        self._zeros.setflags(write=False)
         self.update(q, qd)
 
     def update(self, q: npt.ArrayLike, qd: npt.ArrayLike | None = None) -> None:
@@ -75,10 +108,28 @@ class Configuration:
         cache = self.__dict__
         for key in _CACHED:
             cache.pop(key, None)
+        self._memo.clear()
         model, data = self.model.model, self.data
-        pin.forwardKinematics(model, data, self.q, self.qd, np.zeros(n))
+        pin.forwardKinematics(model, data, self.q, self.qd, self._zeros)
         pin.computeJointJacobians(model, data)
         pin.updateFramePlacements(model, data)
+
+    def cached(self, key: Hashable, compute: Callable[[], _T]) -> _T:
+        """``compute()`` once per state, kept until the next :meth:`update`.
+
+        For what other objects derive from the state: a potential's domain check and its
+        gradient share one evaluation this way.
+
+        Args:
+            key: Unique to the deriving object and quantity, e.g. ``(id(self), "contours")``.
+            compute: Called without arguments on the first request after an update.
+        """
+        memo = self._memo
+        if key in memo:
+            return memo[key]  # type: ignore[return-value]
+        value = compute()
+        memo[key] = value
+        return value
 
     # --- positions -----------------------------------------------------------------
 
@@ -93,12 +144,12 @@ class Configuration:
             pose.rotation @ np.asarray(point, float) + pose.translation
         )
 
-    @cached_property
+    @_state_property
     def tip_position(self) -> np.ndarray:
         """r₁ = (x_tip, y_tip) of eq. (5.2) [m]."""
         return self.frame_position(self.model.tip_frame_id)
 
-    @cached_property
+    @_state_property
     def tip_angle(self) -> float:
         """Orientation of the tip about the plane normal, relative to its pose at q = 0 [rad]."""
         e1, e2 = self.model.plane.basis.T
@@ -107,16 +158,22 @@ class Configuration:
         direction = rotation @ (zero.T @ e1)
         return float(np.arctan2(e2 @ direction, e1 @ direction))
 
-    @cached_property
+    @_state_property
     def joint_positions(self) -> np.ndarray:
         """(n + 1, 2) every joint origin and the tip, in plane coordinates [m]."""
         points = [self.frame_position(i) for i in self.model.link_frame_ids]
         return np.array([*points, self.tip_position])
 
-    @cached_property
+    @_state_property
+    def _midpoint_world(self) -> np.ndarray:
+        """(n, 3) the midpoints in world coordinates [m]."""
+        oMf = self.data.oMf
+        return np.array([oMf[i].translation for i in self.model.midpoint_frame_ids]).reshape(-1, 3)
+
+    @_state_property
     def midpoint_positions(self) -> np.ndarray:
         """(n, 2) the thesis's points p_i, midpoints of the links [m]."""
-        return np.array([self.frame_position(i) for i in self.model.midpoint_frame_ids])
+        return self._midpoint_world @ self.model.plane.basis
 
     # --- Jacobians -----------------------------------------------------------------
 
@@ -138,21 +195,62 @@ class Configuration:
         Returns:
             (2, n) [m/rad], or (3, n) with the orientation row [rad/rad].
         """
-        J6 = pin.getFrameJacobian(self.model.model, self.data, frame_id, _WORLD)
-        offset = self.data.oMf[frame_id].rotation @ np.asarray(point, dtype=float)
-        linear = point_jacobian_from_frame(J6, offset)
+        J6 = np.asarray(
+            pin.getFrameJacobian(self.model.model, self.data, frame_id, _WORLD)
+        ).reshape(6, -1)
+        local = np.asarray(point, dtype=float)
+        if local.any():
+            linear = point_jacobian_from_frame(J6, self.data.oMf[frame_id].rotation @ local)
+        else:
+            linear = J6[:3]
         plane = self.model.plane
         rows = plane.to_plane(linear)
         if orientation:
             rows = np.vstack([rows, plane.normal @ J6[3:]])
         return rows
 
-    @cached_property
+    @_state_property
+    def _world_jacobian(self) -> np.ndarray:
+        """(6, n) the joint Jacobian columns in the world frame (linear rows first).
+
+        Pinocchio's ``data.J``: the spatial velocity, at the world origin, of each joint's
+        unit motion.
+        """
+        return np.atleast_2d(np.array(self.data.J)).reshape(6, -1)
+
+    @_state_property
+    def midpoint_jacobians(self) -> np.ndarray:
+        r"""(n, 2, n) the Jacobian of every midpoint p_i, in plane coordinates [m/rad].
+
+        From the world joint Jacobian (v_j, ω_j) of :meth:`update`, for the joints j that
+        move the point (those before it on the chain):
+
+        .. math:: J_{p}[:, j] = B^T (v_j + \omega_j \times p)
+        """
+        return self._points_jacobians(self._midpoint_world, self._midpoint_parents)
+
+    def _points_jacobians(self, points: np.ndarray, parents: np.ndarray) -> np.ndarray:
+        """(P, 2, n) Jacobians of world points (P, 3) riding on Pinocchio joints ``parents``.
+
+        In a planar chain every ω_j is w_j n (w_j = n·ω_j: ±1 for a revolute joint, 0 for a
+        prismatic one), so in plane coordinates B^T(ω_j × p) = w_j (−p₂, p₁).
+        """
+        J = self._world_jacobian
+        plane = self.model.plane
+        v = plane.to_plane(J[:3])
+        w = plane.normal @ J[3:]
+        p = points @ plane.basis
+        perpendicular = np.stack([-p[:, 1], p[:, 0]], axis=1)
+        jacobians = v[None, :, :] + perpendicular[:, :, None] * w[None, None, :]
+        jacobians *= (np.arange(w.size)[None, :] < parents[:, None])[:, None, :]
+        return jacobians
+
+    @_state_property
     def tip_jacobian(self) -> np.ndarray:
         """J₁ of the tip position, (2, n) [m/rad] (eqs. 4.3, 5.2)."""
         return self.point_jacobian(self.model.tip_frame_id)
 
-    @cached_property
+    @_state_property
     def tip_jacobian_with_orientation(self) -> np.ndarray:
         """Jacobian of (x_tip, y_tip, φ_tip), (3, n)."""
         return self.point_jacobian(self.model.tip_frame_id, orientation=True)
@@ -183,7 +281,7 @@ class Configuration:
             result = np.append(result, plane.normal @ alpha)
         return result
 
-    @cached_property
+    @_state_property
     def tip_jdot_qdot(self) -> np.ndarray:
         """J̇₁q̇ of the tip position [m/s²] (eqs. 5.3, 5.6)."""
         return self.point_jdot_qdot(self.model.tip_frame_id)
@@ -212,48 +310,46 @@ class Configuration:
         body = int(model.frames[frame_id].parentJoint)
         pose = data.oMf[frame_id]
         p = plane.to_plane(pose.rotation @ np.asarray(point, dtype=float) + pose.translation)
-        kinds = self.model.chain.joint_types
-        origins = np.zeros((n, 2))
-        senses = np.zeros(n)
-        axes = np.zeros((n, 2))
-        for j in range(n):
-            joint_pose = data.oMi[j + 1]
-            origins[j] = plane.to_plane(joint_pose.translation)
-            axis_world = joint_pose.rotation @ self.model.chain.axes[j]
-            senses[j] = np.sign(plane.normal @ axis_world)
-            axes[j] = plane.to_plane(axis_world)
-        dJ = np.zeros((2, n, n))
-        for j in range(body):
-            for k in range(j, body):
-                low, high = j, k
-                if kinds[low] == "revolute" and kinds[high] == "revolute":
-                    value = -senses[low] * senses[high] * (p - origins[high])
-                elif kinds[low] == "revolute":
-                    value = senses[low] * np.array([-axes[high][1], axes[high][0]])
-                else:
-                    continue
-                dJ[:, j, k] = value
-                dJ[:, k, j] = value
-        return dJ
+        # Each joint's axis and origin from its world Jacobian column (v_j, ω_j): a revolute
+        # joint has ω_j = s_j n and v_j = o_j × ω_j, so o_j = ω_j × v_j in the plane; a
+        # prismatic one has ω_j = 0 and v_j its axis.
+        J = self._world_jacobian
+        Jv, Jw = J[:3], J[3:]
+        senses = np.sign(plane.normal @ Jw)
+        origins = plane.to_plane(cross(Jw.T, Jv.T).T).T
+        turned = (plane.to_plane(Jv).T @ np.array([[0.0, 1.0], [-1.0, 0.0]])).reshape(n, 2)
+        revolute = np.array([kind == "revolute" for kind in self.model.chain.joint_types])
+        index = np.arange(n)
+        high = np.maximum.outer(index, index)
+        low = np.minimum.outer(index, index)
+        both = revolute[low] & revolute[high] & (high < body)
+        mixed = revolute[low] & ~revolute[high] & (high < body)
+        sense_product = (senses[:, None] * senses[None, :])[:, :, None]
+        value = np.where(
+            both[:, :, None],
+            -sense_product * (p - origins[high]),
+            np.where(mixed[:, :, None], senses[low][:, :, None] * turned[high], 0.0),
+        )
+        return np.ascontiguousarray(value.transpose(2, 0, 1))
 
-    @cached_property
+    @_state_property
     def tip_jacobian_derivative(self) -> np.ndarray:
         """∂J₁/∂q of the tip, (2, n, n); see :meth:`point_jacobian_derivative`."""
         return self.point_jacobian_derivative(self.model.tip_frame_id)
 
     # --- manipulability ------------------------------------------------------------
 
-    @cached_property
+    @_state_property
     def manipulability(self) -> float:
         """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²]."""
         return float(np.prod(self._tip_singular_values[1]))
 
-    @cached_property
+    @_state_property
     def _tip_singular_values(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         U, sigma, Vt = np.linalg.svd(self.tip_jacobian, full_matrices=False)
         return U, sigma, Vt
 
-    @cached_property
+    @_state_property
     def manipulability_gradient(self) -> np.ndarray:
         r"""∂w/∂q [m²/rad], analytic (planar ∂J/∂q and the SVD of J₁).
 
@@ -269,15 +365,15 @@ class Configuration:
         """
         U, sigma, Vt = self._tip_singular_values
         dJ = self.tip_jacobian_derivative
-        gradient = np.zeros(self.model.dof)
+        weights = np.zeros((2, self.model.dof))
         for i in range(sigma.size):
             others = float(np.prod(np.delete(sigma, i)))
-            gradient += others * np.einsum("a,akb,b->k", U[:, i], dJ.transpose(0, 2, 1), Vt[i])
-        return gradient
+            weights += others * np.outer(U[:, i], Vt[i])
+        return np.einsum("ab,abk->k", weights, dJ)
 
     # --- distances ----------------------------------------------------------------
 
-    @cached_property
+    @_state_property
     def distances(self) -> LinkObstacleDistances:
         """Signed distance, witness points, normal and ∂d/∂q of every link–obstacle pair.
 
@@ -292,25 +388,39 @@ class Configuration:
 
     # --- dynamics ------------------------------------------------------------------
 
-    @cached_property
+    @_state_property
     def mass_matrix(self) -> np.ndarray:
         """M(q) by CRBA (eq. 3.37) [kg m²]."""
-        M = pin.crba(self.model.model, self.data, self.q)
+        M = pin.crba(self.model.model, self._dynamics, self.q)
         return np.triu(M) + np.triu(M, 1).T
 
-    @cached_property
+    @_state_property
     def gravity_torques(self) -> np.ndarray:
         """g(q) (eq. 3.47) [N m]; zero unless the model was loaded with gravity."""
         if not np.any(self.model.model.gravity.linear):
             return np.zeros(self.model.dof)
-        return np.array(pin.computeGeneralizedGravity(self.model.model, self.data, self.q))
+        return np.array(pin.computeGeneralizedGravity(self.model.model, self._dynamics, self.q))
 
-    @cached_property
+    @_state_property
     def nonlinear_effects(self) -> np.ndarray:
         """c(q, q̇) = C(q, q̇)q̇ by RNEA with zero acceleration, gravity excluded (3.43) [N m]."""
-        n = self.model.dof
-        tau = pin.rnea(self.model.model, self.data, self.q, self.qd, np.zeros(n))
+        tau = pin.rnea(self.model.model, self._dynamics, self.q, self.qd, self._zeros)
         return np.array(tau) - self.gravity_torques
+
+    def free_acceleration(self, torque: npt.ArrayLike) -> np.ndarray:
+        r"""q̈ = M⁻¹(q)(τ − c(q, q̇)), gravity excluded like :attr:`nonlinear_effects` [rad/s²].
+
+        By the articulated-body algorithm (O(n), no M formed or factorised):
+        ABA solves M q̈ + c + g = τ', here with τ' = τ + g.
+
+        Args:
+            torque: τ, one entry per joint [N m].
+        """
+        tau = np.asarray(torque, dtype=float)
+        if np.any(self.model.model.gravity.linear):
+            tau = tau + self.gravity_torques
+        qdd = pin.aba(self.model.model, self._dynamics, self.q, self.qd, tau)
+        return np.array(qdd, dtype=float).reshape(-1)
 
 
 _CACHED = {

@@ -41,17 +41,25 @@ class ClearancePotential:
             raise InputError(f"the influence distance d0 must be positive [m], got {influence!r}")
         self.gain = require_gain(gain, "the clearance gain η")
         self.influence = float(influence)
+        self._scene: object = None
+        self._mask = np.zeros(0, dtype=bool)
 
-    @staticmethod
-    def _active(state: Configuration) -> np.ndarray:
-        if state.scene is None:
+    def _active(self, state: Configuration) -> np.ndarray:
+        scene = state.scene
+        if scene is None:
             raise InputError("the clearance potential needs a configuration with a collision scene")
-        return np.array([o.active for o in state.scene.obstacles], dtype=bool)
+        if self._scene is not scene:  # a scene's obstacles never change: one mask per scene
+            self._mask = np.array([o.active for o in scene.obstacles], dtype=bool)
+            self._scene = scene
+        return self._mask
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """Active pairs with d <= 0 (touching or overlapping)."""
         active = self._active(state)
         distances = state.distances
+        touching = (distances.distance <= 0.0) & active[None, :]
+        if not touching.any():
+            return ()
         return tuple(
             Violation(
                 self.name,
@@ -59,9 +67,7 @@ class ClearancePotential:
                 float(distances.distance[i, k]),
                 0.0,
             )
-            for i in range(distances.distance.shape[0])
-            for k in range(distances.distance.shape[1])
-            if active[k] and distances.distance[i, k] <= 0.0
+            for i, k in zip(*np.nonzero(touching), strict=True)
         )
 
     def _near(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:

@@ -43,29 +43,37 @@ class JointLimitPotential:
             raise InputError(f"joint limits θ_max must be positive [rad], got {limits.tolist()}")
         self.q_max = limits
         self.gain = require_gain(gain, "k_J")
+        self._finite = np.isfinite(limits)
+        self._q_max_squared = limits[self._finite] ** 2
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """Joints with |θ_i| >= θ_i,max."""
         q = state.q
+        outside = np.abs(q) >= self.q_max
+        if not outside.any():
+            return ()
         return tuple(
             Violation(self.name, f"joint '{state.model.joint_names[i]}'", abs(q[i]), self.q_max[i])
-            for i in range(q.size)
-            if abs(q[i]) >= self.q_max[i]
+            for i in np.flatnonzero(outside)
         )
 
     def value(self, state: Configuration) -> float:
         """P_J [J]."""
         require_domain(self, state)
-        finite = np.isfinite(self.q_max)
-        gap = self.q_max[finite] ** 2 - state.q[finite] ** 2
+        q = state.q[self._finite]
+        gap = self._q_max_squared - q * q
         return self.gain * float(np.sum(1.0 / gap))
 
     def gradient(self, state: Configuration) -> np.ndarray:
         """∂P_J/∂θ_i = 2 k_J θ_i (θ_max² − θ_i²)⁻² [J/rad]."""
         require_domain(self, state)
         q = state.q
+        finite = self._finite
+        if finite.all():
+            gap = self._q_max_squared - q * q
+            return 2.0 * self.gain * q / (gap * gap)
         gradient = np.zeros(q.size)
-        finite = np.isfinite(self.q_max)
-        gap = self.q_max[finite] ** 2 - q[finite] ** 2
-        gradient[finite] = 2.0 * self.gain * q[finite] / gap**2
+        bounded = q[finite]
+        gap = self._q_max_squared - bounded * bounded
+        gradient[finite] = 2.0 * self.gain * bounded / (gap * gap)
         return gradient

@@ -74,25 +74,69 @@ class ThesisObstaclePotential:
                 )
         self.obstacles: tuple[Rectangle | Circle, ...] = active  # type: ignore[assignment]
         self.gain = require_gain(gain, "k_o")
+        # Every obstacle as an ellipse-like superquadric in its own frame: centre c,
+        # rotation R (plane ← obstacle) and half-axes a, so that C_o = Σ ((Rᵀ(p − c))/a)⁸
+        # (a circle: R = I and a = r on both axes, since (|u|/r)⁸ is not Σ (u_k/r)⁸).
+        self._centers = np.array([o.center for o in active], dtype=float).reshape(-1, 2)
+        self._rotations = np.array(
+            [o.rotation if isinstance(o, Rectangle) else np.eye(2) for o in self.obstacles]
+        ).reshape(-1, 2, 2)
+        self._half = np.array(
+            [
+                0.5 * o.size if isinstance(o, Rectangle) else np.full(2, o.radius)
+                for o in self.obstacles
+            ]
+        ).reshape(-1, 2)
+        self._circles = np.array([isinstance(o, Circle) for o in active], dtype=bool)
+
+    def _evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """C_o and ∂C_o/∂p at every point and obstacle: (P, O) and (P, O, 2) [1/m].
+
+        The same numbers as :func:`contour`, for all pairs at once.
+        """
+        offset = points[:, None, :] - self._centers[None, :, :]
+        local = np.einsum("pok,okl->pol", offset, self._rotations)
+        scaled = local / self._half
+        rectangle_value = np.sum(scaled**EXPONENT, axis=-1)
+        rectangle_local = EXPONENT * scaled ** (EXPONENT - 1) / self._half
+        rectangle_gradient = np.einsum("okl,pol->pok", self._rotations, rectangle_local)
+        if not self._circles.any():
+            return rectangle_value, rectangle_gradient
+        half = EXPONENT // 2
+        rho2 = np.sum(offset**2, axis=-1) / self._half[:, 0] ** 2
+        circle_value = rho2**half
+        circle_gradient = (
+            EXPONENT * (rho2 ** (half - 1))[..., None] * offset / (self._half[:, :1] ** 2)
+        )
+        value = np.where(self._circles, circle_value, rectangle_value)
+        gradient = np.where(self._circles[:, None], circle_gradient, rectangle_gradient)
+        return value, gradient
+
+    def _contours(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        """C_o(p_i) (n, O) and ∂C_o/∂p (n, O, 2), once per state."""
+        return state.cached(
+            (id(self), "contours"), lambda: self._evaluate(state.midpoint_positions)
+        )
 
     def contours(self, state: Configuration) -> np.ndarray:
         """C_o(p_i) for every midpoint i and active obstacle o, (n, O)."""
-        points = state.midpoint_positions
-        return np.array([[contour(o, p)[0] for o in self.obstacles] for p in points]).reshape(
-            len(points), len(self.obstacles)
-        )
+        return self._contours(state)[0]
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """Midpoints with C_o <= 1 (inside or on an obstacle's contour)."""
         values = self.contours(state)
+        inside = values <= 1.0
+        if not inside.any():
+            return ()
         links = state.model.link_names
         return tuple(
             Violation(
-                self.name, f"midpoint of '{links[i]}' in obstacle '{o.name}'", values[i, k], 1.0
+                self.name,
+                f"midpoint of '{links[i]}' in obstacle '{self.obstacles[k].name}'",
+                values[i, k],
+                1.0,
             )
-            for i in range(values.shape[0])
-            for k, o in enumerate(self.obstacles)
-            if values[i, k] <= 1.0
+            for i, k in zip(*np.nonzero(inside), strict=True)
         )
 
     def value(self, state: Configuration) -> float:
@@ -103,11 +147,8 @@ class ThesisObstaclePotential:
     def gradient(self, state: Configuration) -> np.ndarray:
         """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} [J/rad]."""
         require_domain(self, state)
-        gradient = np.zeros(state.model.dof)
-        for i, frame in enumerate(state.model.midpoint_frame_ids):
-            point = state.midpoint_positions[i]
-            J = state.point_jacobian(frame)
-            for obstacle in self.obstacles:
-                value, grad_point = contour(obstacle, point)
-                gradient -= self.gain / (value - 1.0) ** 2 * (grad_point @ J)
-        return gradient
+        values, gradients = self._contours(state)
+        if values.size == 0:
+            return np.zeros(state.model.dof)
+        forces = np.einsum("po,pok->pk", self.gain / (values - 1.0) ** 2, gradients)
+        return -np.einsum("pk,pkn->n", forces, state.midpoint_jacobians)

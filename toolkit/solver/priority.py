@@ -99,7 +99,10 @@ class PrioritySolver:
             InputError: Shapes that do not fit, or non-finite entries.
         """
         x = np.zeros(n)
-        projector = np.eye(n)
+        projector: np.ndarray | None = None  # None: the identity, before any level
+        orthogonal = (
+            True  # the projector is I − J⁺J of exact pseudoinverses (symmetric, idempotent)
+        )
         inversions = []
         for index, level in enumerate(levels):
             J = np.atleast_2d(np.asarray(level.jacobian, dtype=float))
@@ -109,21 +112,67 @@ class PrioritySolver:
                     f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
                     f"{b.shape} do not fit n = {n}"
                 )
-            if not (np.all(np.isfinite(J)) and np.all(np.isfinite(b))):
+            if not (_finite(J) and _finite(b)):
                 raise InputError(f"level {index} ('{level.name}'): non-finite Jacobian or target")
             inverter = self.first_inverse if index == 0 else self.inverse
+            if projector is not None and orthogonal and _is_identity(J):
+                # J = I below exact levels: (I N)⁺ = N⁺ = N for an orthogonal projector N, and
+                # nothing is left of the null space, in either strategy.
+                inversion, x = _identity_level(projector, b, x, inverter, self.strategy)
+                if inversion is not None:
+                    inversions.append(inversion)
+                    projector = np.zeros((n, n))
+                    continue
             residual = b - J @ x
             if self.strategy == "exact":
-                projected = J @ projector
+                projected = J if projector is None else J @ projector
                 inversion = inverter(projected)
                 x = x + inversion.inverse @ residual
-                projector = projector - inversion.inverse @ projected
+                left = np.eye(n) if projector is None else projector
+                projector = left - inversion.inverse @ projected
+                orthogonal = orthogonal and inversion.damping == 0.0
             else:
                 inversion = inverter(J)
-                x = x + projector @ (inversion.inverse @ residual)
-                projector = _shrink(projector, J)
+                step = inversion.inverse @ residual
+                x = x + (step if projector is None else projector @ step)
+                projector = _shrink(np.eye(n) if projector is None else projector, J)
             inversions.append(inversion)
+        if projector is None:
+            projector = np.eye(n)
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
+
+
+def _finite(array: np.ndarray) -> bool:
+    """Whether every entry is finite (a sum is, unless an entry is not or it overflows)."""
+    return bool(np.isfinite(array.sum())) or bool(np.all(np.isfinite(array)))
+
+
+def _is_identity(J: np.ndarray) -> bool:
+    """Whether the square matrix J is exactly the identity."""
+    n = J.shape[0]
+    return J.shape == (n, n) and np.count_nonzero(J) == n and bool(np.all(J.diagonal() == 1.0))
+
+
+def _identity_level(
+    projector: np.ndarray, b: np.ndarray, x: np.ndarray, inverter: Inverter, strategy: str
+) -> tuple[Inversion | None, np.ndarray]:
+    """A level J = I under the orthogonal projector N of the levels above it.
+
+    Both strategies give x ← x + N (b − x). Exact: the pseudoinverse of the projected
+    Jacobian I N = N is N itself, with singular values 1 (rank N times) and 0. Chiaverini:
+    I⁺ = I, projected by N. Only for an exact pseudoinverse (damped least squares would
+    shrink N or I); otherwise (None, x) and the general path.
+    """
+    if not isinstance(inverter, PseudoInverse):
+        return None, x
+    n = projector.shape[0]
+    if strategy == "exact":
+        rank = round(float(np.trace(projector)))
+        sigma = np.concatenate([np.ones(rank), np.zeros(n - rank)])
+        inversion = Inversion(projector, sigma, 0.0, rank)
+    else:
+        inversion = Inversion(np.eye(n), np.ones(n), 0.0, n)
+    return inversion, x + projector @ (b - x)
 
 
 def _shrink(projector: np.ndarray, J: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ and grows only as its smallest singular value falls below ε.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -50,6 +51,38 @@ class Inverter(Protocol):
         ...
 
 
+#: Largest condition number σ₁/σ₂ for which a 2×n matrix is inverted in closed form; the
+#: Gram-matrix route loses about κ² · 1e-16 of relative accuracy, so past this the SVD is used.
+CLOSED_FORM_CONDITION = 100.0
+
+
+def _two_row_gram(matrix: np.ndarray) -> tuple[float, float, float, float, float] | None:
+    """(a, b, c, σ₁, σ₂) of a 2×n matrix with Gram matrix [[a, b], [b, c]] = J Jᵀ, n ≥ 2.
+
+    None where the closed form does not apply: another shape, a non-finite Gram matrix,
+    or a condition number above :data:`CLOSED_FORM_CONDITION` (near a singularity).
+    """
+    if matrix.ndim != 2 or matrix.shape[0] != 2 or matrix.shape[1] < 2:
+        return None
+    (a, b), (_, c) = (matrix @ matrix.T).tolist()
+    half_trace = 0.5 * (a + c)
+    spread = math.hypot(0.5 * (a - c), b)
+    largest = half_trace + spread
+    if not (math.isfinite(largest) and largest > 0.0):
+        return None
+    smallest = (a * c - b * b) / largest  # λ₁λ₂ = det, without the cancellation of tr/2 − r
+    if not smallest > largest / CLOSED_FORM_CONDITION**2:
+        return None
+    return a, b, c, math.sqrt(largest), math.sqrt(smallest)
+
+
+def _two_row_inverse(matrix: np.ndarray, a: float, b: float, c: float, lam2: float) -> np.ndarray:
+    r"""Jᵀ (J Jᵀ + λ² I)⁻¹ of a 2×n matrix: Σ σᵢ/(σᵢ² + λ²) vᵢ uᵢᵀ, the (damped) pseudoinverse."""
+    a, c = a + lam2, c + lam2
+    det = a * c - b * b
+    return matrix.T @ np.array([[c / det, -b / det], [-b / det, a / det]])
+
+
 @dataclass(frozen=True)
 class PseudoInverse:
     """Moore–Penrose pseudoinverse by SVD; singular values below ``rcond · σ_max`` are cut.
@@ -65,7 +98,11 @@ class PseudoInverse:
             raise InputError(f"rcond must be in [0, 1), got {self.rcond!r}")
 
     def __call__(self, matrix: np.ndarray) -> Inversion:
-        """Invert ``matrix`` (m×n)."""
+        """Invert ``matrix`` (m×n); 2×n matrices away from singularity in closed form."""
+        gram = _two_row_gram(matrix)
+        if gram is not None and gram[4] > self.rcond * gram[3]:
+            a, b, c, s1, s2 = gram
+            return Inversion(_two_row_inverse(matrix, a, b, c, 0.0), np.array([s1, s2]), 0.0, 2)
         U, sigma, Vt = np.linalg.svd(matrix, full_matrices=False)
         if sigma.size == 0:
             return Inversion(np.zeros(matrix.T.shape), sigma, 0.0, 0)
@@ -101,7 +138,13 @@ class DampedPseudoInverse:
         return (1.0 - (smallest / self.epsilon) ** 2) * self.max_damping**2
 
     def __call__(self, matrix: np.ndarray) -> Inversion:
-        """Invert ``matrix`` (m×n), damped near its singularities."""
+        """Invert ``matrix`` (m×n), damped near its singularities (2×n in closed form)."""
+        gram = _two_row_gram(matrix)
+        if gram is not None and gram[4] > self.rcond * gram[3]:
+            a, b, c, s1, s2 = gram
+            lam2 = self.damping(s2)
+            inverse = _two_row_inverse(matrix, a, b, c, lam2)
+            return Inversion(inverse, np.array([s1, s2]), lam2, 2)
         U, sigma, Vt = np.linalg.svd(matrix, full_matrices=False)
         if sigma.size == 0:
             return Inversion(np.zeros(matrix.T.shape), sigma, 0.0, 0)

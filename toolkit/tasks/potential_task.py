@@ -74,8 +74,8 @@ class PotentialTask:
         return -self.gain * self.potential_gradient(state)
 
     def acceleration_target(self, state: Configuration, t: float) -> np.ndarray:
-        """r̈₂ of (5.9): −M⁻¹(∂P/∂θ + ∂D/∂θ̇ + c)."""
-        force = self.potential_gradient(state) + state.nonlinear_effects
+        """r̈₂ of (5.9): −M⁻¹(∂P/∂θ + ∂D/∂θ̇ + c), by ABA with τ = −(∂P/∂θ + ∂D/∂θ̇)."""
+        force = self.potential_gradient(state)
         for dissipation in self.dissipation:
             force = force + dissipation.gradient(state)
-        return -np.linalg.solve(state.mass_matrix, force)
+        return state.free_acceleration(-force)
