@@ -47,6 +47,7 @@ from toolkit.potentials import (
     symmetric_limits,
 )
 from toolkit.simulation.controller import Level, TaskPriorityController
+from toolkit.simulation.threads import single_threaded_blas
 from toolkit.tasks import PotentialTask, Task, TipPositionTask
 from toolkit.trajectories.straight_line import straight_line
 
@@ -254,13 +255,17 @@ def bench_one(
 
 
 def bench_all(repeat: int = 300, arms: Sequence[str] = DEFAULT_ARMS) -> list[BenchRecord]:
-    """Every row: each arm at both levels with each potential."""
-    return [
-        bench_one(arm, level, potential, repeat)
-        for arm in arms
-        for level in LEVELS
-        for potential in POTENTIALS
-    ]
+    """Every row: each arm at both levels with each potential.
+
+    BLAS runs on one thread, as in :meth:`~toolkit.simulation.Simulator.run`.
+    """
+    with single_threaded_blas():
+        return [
+            bench_one(arm, level, potential, repeat)
+            for arm in arms
+            for level in LEVELS
+            for potential in POTENTIALS
+        ]
 
 
 def scaling_exponents(

@@ -38,6 +38,7 @@ from toolkit.model.loader import load
 from toolkit.model.planar_model import PlanarModel
 from toolkit.potentials import PosturePotential
 from toolkit.simulation.controller import TaskPriorityController
+from toolkit.simulation.threads import single_threaded_blas
 from toolkit.tasks import PotentialTask, Task, TipPositionTask
 from toolkit.trajectories.straight_line import straight_line
 
@@ -145,6 +146,24 @@ def _rtb(path: Path, model: PlanarModel, states: list[tuple[np.ndarray, np.ndarr
     return run
 
 
+def _interleaved(
+    ours: Step, peers: dict[tuple[str, str], Step], count: int, repeat: int
+) -> tuple[list[float], dict[tuple[str, str], list[float]]]:
+    """Seconds per call of ours and of every peer, timed in turn on the same states."""
+    ours_times: list[float] = []
+    peer_times: dict[tuple[str, str], list[float]] = {key: [] for key in peers}
+    for k in range(repeat):
+        index = k % count
+        start = time.perf_counter()
+        ours(index)
+        ours_times.append(time.perf_counter() - start)
+        for key, run in peers.items():
+            start = time.perf_counter()
+            run(index)
+            peer_times[key].append(time.perf_counter() - start)
+    return ours_times, peer_times
+
+
 def bench_peers(repeat: int = 300, seed: int = 0) -> list[PeerRecord]:
     """Time every installed peer beside our step; one record per peer variant."""
     spec = preset(ARM)
@@ -175,17 +194,8 @@ def bench_peers(repeat: int = 300, seed: int = 0) -> list[PeerRecord]:
         else:
             logger.info("roboticstoolbox is not installed: no rtb rows")
         ours = _ours(model, q_ref, states)
-        ours_times: list[float] = []
-        peer_times: dict[tuple[str, str], list[float]] = {key: [] for key in peers}
-        for k in range(repeat):
-            index = k % len(states)
-            start = time.perf_counter()
-            ours(index)
-            ours_times.append(time.perf_counter() - start)
-            for key, run in peers.items():
-                start = time.perf_counter()
-                run(index)
-                peer_times[key].append(time.perf_counter() - start)
+        with single_threaded_blas():  # for every library alike, as in a simulation
+            ours_times, peer_times = _interleaved(ours, peers, len(states), repeat)
     ours_us = 1e6 * statistics.median(ours_times)
     return [
         PeerRecord(peer, variant, 1e6 * statistics.median(times), ours_us)

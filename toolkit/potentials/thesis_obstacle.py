@@ -74,42 +74,45 @@ class ThesisObstaclePotential:
                 )
         self.obstacles: tuple[Rectangle | Circle, ...] = active  # type: ignore[assignment]
         self.gain = require_gain(gain, "k_o")
-        # Every obstacle as an ellipse-like superquadric in its own frame: centre c,
-        # rotation R (plane ← obstacle) and half-axes a, so that C_o = Σ ((Rᵀ(p − c))/a)⁸
-        # (a circle: R = I and a = r on both axes, since (|u|/r)⁸ is not Σ (u_k/r)⁸).
-        self._centers = np.array([o.center for o in active], dtype=float).reshape(-1, 2)
-        self._rotations = np.array(
-            [o.rotation if isinstance(o, Rectangle) else np.eye(2) for o in self.obstacles]
-        ).reshape(-1, 2, 2)
-        self._half = np.array(
-            [
-                0.5 * o.size if isinstance(o, Rectangle) else np.full(2, o.radius)
-                for o in self.obstacles
-            ]
-        ).reshape(-1, 2)
-        self._circles = np.array([isinstance(o, Circle) for o in active], dtype=bool)
+        circles = np.array([isinstance(o, Circle) for o in active], dtype=bool)
+        self._rectangles = np.flatnonzero(~circles)
+        self._circles = np.flatnonzero(circles)
+        rectangles = [o for o in active if isinstance(o, Rectangle)]
+        discs = [o for o in active if isinstance(o, Circle)]
+        # Rectangles: centre c, rotation R (plane ← rectangle), 1 / half-sizes.
+        self._rectangle_centers = np.array([o.center for o in rectangles]).reshape(-1, 2)
+        self._rotations = np.array([o.rotation for o in rectangles]).reshape(-1, 2, 2)
+        self._inverse_half = np.array([2.0 / o.size for o in rectangles]).reshape(-1, 2)
+        # Circles: centre c and 1 / r².
+        self._circle_centers = np.array([o.center for o in discs]).reshape(-1, 2)
+        self._inverse_r2 = np.array([1.0 / o.radius**2 for o in discs])
 
     def _evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """C_o and ∂C_o/∂p at every point and obstacle: (P, O) and (P, O, 2) [1/m].
 
-        The same numbers as :func:`contour`, for all pairs at once.
+        The same numbers as :func:`contour`, for all pairs at once: for a rectangle
+        s = Rᵀ(p − c)/(L/2, H/2), C = Σ s⁸ and ∇C = R (8 s⁷/(L/2, H/2)); for a circle
+        ρ² = |p − c|²/r², C = ρ⁸ and ∇C = 8 ρ⁶ (p − c)/r².
         """
-        offset = points[:, None, :] - self._centers[None, :, :]
-        local = np.einsum("pok,okl->pol", offset, self._rotations)
-        scaled = local / self._half
-        rectangle_value = np.sum(scaled**EXPONENT, axis=-1)
-        rectangle_local = EXPONENT * scaled ** (EXPONENT - 1) / self._half
-        rectangle_gradient = np.einsum("okl,pol->pok", self._rotations, rectangle_local)
-        if not self._circles.any():
-            return rectangle_value, rectangle_gradient
-        half = EXPONENT // 2
-        rho2 = np.sum(offset**2, axis=-1) / self._half[:, 0] ** 2
-        circle_value = rho2**half
-        circle_gradient = (
-            EXPONENT * (rho2 ** (half - 1))[..., None] * offset / (self._half[:, :1] ** 2)
-        )
-        value = np.where(self._circles, circle_value, rectangle_value)
-        gradient = np.where(self._circles[:, None], circle_gradient, rectangle_gradient)
+        P = points.shape[0]
+        value = np.empty((P, len(self.obstacles)))
+        gradient = np.empty((P, len(self.obstacles), 2))
+        if self._rectangles.size:
+            offset = points[:, None, :] - self._rectangle_centers
+            scaled = (offset[:, :, None, :] @ self._rotations)[:, :, 0, :] * self._inverse_half
+            s2 = scaled * scaled
+            s4 = s2 * s2
+            value[:, self._rectangles] = (s4 * s4).sum(axis=-1)
+            local = (EXPONENT * s4 * s2 * scaled) * self._inverse_half
+            gradient[:, self._rectangles] = (self._rotations @ local[:, :, :, None])[..., 0]
+        if self._circles.size:
+            offset = points[:, None, :] - self._circle_centers
+            rho2 = (offset * offset).sum(axis=-1) * self._inverse_r2
+            rho4 = rho2 * rho2
+            value[:, self._circles] = rho4 * rho4
+            gradient[:, self._circles] = (EXPONENT * rho4 * rho2 * self._inverse_r2)[
+                ..., None
+            ] * offset
         return value, gradient
 
     def _contours(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:

@@ -31,6 +31,7 @@ from toolkit.potentials.base import Potential, PotentialDomainError
 from toolkit.simulation.controller import TaskPriorityController
 from toolkit.simulation.monitor import StepMonitor
 from toolkit.simulation.result import SimulationResult, SimulationStatus
+from toolkit.simulation.threads import single_threaded_blas
 from toolkit.trajectories.straight_line import StraightLine
 
 #: Most integration steps a run may ask for (duration / dt).
@@ -259,7 +260,7 @@ class Simulator:
         progress: Callable[[float], None] | None = None,
         metadata: dict[str, object] | None = None,
     ) -> SimulationResult:
-        """Simulate from (q₀, q̇₀) for the settings' duration.
+        """Simulate from (q₀, q̇₀) for the settings' duration, BLAS on one thread.
 
         Args:
             q0: Initial joint positions [rad].
@@ -274,6 +275,16 @@ class Simulator:
             InputError: An initial state of the wrong size, not finite, or already
                 outside a limit or a potential's domain.
         """
+        with single_threaded_blas():
+            return self._run(q0, qd0, progress, metadata)
+
+    def _run(
+        self,
+        q0: npt.ArrayLike,
+        qd0: npt.ArrayLike | None,
+        progress: Callable[[float], None] | None,
+        metadata: dict[str, object] | None,
+    ) -> SimulationResult:
         settings, n = self.settings, self.n
         q0 = np.array(q0, dtype=float).reshape(-1)
         qd0 = np.zeros(n) if qd0 is None else np.array(qd0, dtype=float).reshape(-1)

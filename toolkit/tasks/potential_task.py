@@ -53,6 +53,7 @@ class PotentialTask:
         self.dissipation = tuple(dissipation)
         self.gain = float(gain)
         self.name = name
+        self._identity = np.eye(0)
 
     def potential_gradient(self, state: Configuration) -> np.ndarray:
         """Σ ∂P/∂θ."""
@@ -66,8 +67,12 @@ class PotentialTask:
         return -self.potential_gradient(state)
 
     def jacobian(self, state: Configuration) -> np.ndarray:
-        """J₂ = I."""
-        return np.eye(state.model.dof)
+        """J₂ = I (one read-only identity, kept while n stays the same)."""
+        n = state.model.dof
+        if self._identity.shape[0] != n:
+            self._identity = np.eye(n)
+            self._identity.setflags(write=False)
+        return self._identity
 
     def velocity_target(self, state: Configuration, t: float) -> np.ndarray:
         """ṙ₂ = −k ∂P/∂θ (4.18)."""
