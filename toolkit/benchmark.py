@@ -13,7 +13,8 @@ exact priority solver, with three obstacles placed relative to the arm's reach R
 The kernel is the sequence of Pinocchio and coal calls that the evaluation needs, made
 directly: forward kinematics with q̇, joint Jacobians, frame placements, the tip's frame
 Jacobian; at acceleration level also the tip's classical acceleration, CRBA and RNEA; with
-the clearance potential also the geometry placements and all distances. Evaluation and
+the clearance potential also the geometry placements and all distances (with the scene's
+distance requests: signed, GJK to 1e-12). Evaluation and
 kernel are timed interleaved, in the same run, on the same states; medians are reported,
 and their ratio is what a busy machine leaves comparable.
 """
@@ -168,7 +169,7 @@ def kernel(controller: TaskPriorityController) -> Callable[[np.ndarray, np.ndarr
         for task in controller.tasks
         for p in getattr(task, "potentials", ())
     )
-    geometry = pin.GeometryData(scene.geometry_model) if scene is not None else None
+    geometry = scene.make_geometry_data() if scene is not None else None
     acceleration = controller.level == "acceleration"
     world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     zeros = np.zeros(model.dof)

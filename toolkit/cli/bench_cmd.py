@@ -50,12 +50,12 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(
         f"{'arm':<10}{'n':>4}  {'level':<13}{'potential':<15}{'eval [µs]':>11}"
-        f"{'kernel [µs]':>13}{'ratio':>7}"
+        f"{'kernel [µs]':>13}{'ratio':>9}"
     )
     for r in records:
         print(
             f"{r.arm:<10}{r.dof:>4}  {r.level:<13}{r.potential:<15}{r.eval_us:>11.1f}"
-            f"{r.kernel_us:>13.1f}{r.ratio:>7.2f}"
+            f"{r.kernel_us:>13.1f}{r.ratio:>9.2f}"
         )
     slopes = scaling_exponents(records)
     if slopes:

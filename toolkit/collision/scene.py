@@ -158,12 +158,16 @@ class CollisionScene:
             for k in obstacle_ids:
                 self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
                 self._pairs.append((i, k))
-        self.geometry_data = pin.GeometryData(self.geometry_model)
+        self.geometry_data = self.make_geometry_data()
         #: [link, j]: whether joint j moves the link (it comes before the link's joint).
         self._moves = np.arange(model.dof)[None, :] < np.array(
             [c.joint_id for c in self.capsules], dtype=int
         ).reshape(-1, 1)
-        for request in self.geometry_data.distanceRequests:
+
+    def make_geometry_data(self) -> pin.GeometryData:
+        """Fresh geometry data, every distance request set as :meth:`compute` needs."""
+        data = pin.GeometryData(self.geometry_model)
+        for request in data.distanceRequests:
             request.enable_signed_distance = True
             # coal's default (1e-6) leaves errors of that order in d, which finite
             # differences and a smooth barrier both see; 1e-12 costs a few GJK iterations.
@@ -171,6 +175,7 @@ class CollisionScene:
             # EPA (penetration) cannot converge that far on curved shapes (a cylinder):
             # it then falls back to a wrong depth along the prism's height.
             request.epa_tolerance = EPA_TOLERANCE
+        return data
 
     def _retry(self, index: int) -> coal.DistanceResult:
         """Recompute pair ``index`` with a looser EPA, when coal's first answer failed.

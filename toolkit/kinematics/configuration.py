@@ -92,6 +92,8 @@ class Configuration:
         self._midpoint_parents = np.array(
             [int(frames[i].parentJoint) for i in model.midpoint_frame_ids], dtype=int
         )
+        #: Whether every joint is revolute (the O(n) manipulability gradient applies).
+        self._all_revolute = all(kind == "revolute" for kind in model.chain.joint_types)
         self._zeros = np.zeros(model.dof)
         self._zeros.setflags(write=False)
         self.update(q, qd)
@@ -364,12 +366,31 @@ class Configuration:
         bounded direction along which w rises at least at the rate |∂w/∂q|.
         """
         U, sigma, Vt = self._tip_singular_values
-        dJ = self.tip_jacobian_derivative
-        weights = np.zeros((2, self.model.dof))
-        for i in range(sigma.size):
-            others = float(np.prod(np.delete(sigma, i)))
-            weights += others * np.outer(U[:, i], Vt[i])
-        return np.einsum("ab,abk->k", weights, dJ)
+        others = np.array([np.prod(np.delete(sigma, i)) for i in range(sigma.size)])
+        weights = (U * others) @ Vt  # W = Σ_i (Π_{l≠i} σ_l) u_i v_iᵀ, so ∂w/∂q_k = Σ W ⊙ ∂J/∂q_k
+        if self._all_revolute:
+            return self._revolute_contraction(weights)
+        return np.einsum("ab,abk->k", weights, self.tip_jacobian_derivative)
+
+    def _revolute_contraction(self, weights: np.ndarray) -> np.ndarray:
+        r"""Σ_j W_j · ∂J_j/∂q_k of the tip for a chain of revolute joints only, in O(n).
+
+        With a_j = s_j W_j and ∂J_j/∂q_k = −s_j s_k (p − o_{max(j,k)}) (see
+        :meth:`point_jacobian_derivative`; every joint moves the tip):
+
+        .. math:: -s_k \Big[\Big(\sum_{j \le k} a_j\Big)\cdot(p - o_k)
+                  + \sum_{j > k} a_j \cdot (p - o_j)\Big]
+        """
+        plane = self.model.plane
+        J = self._world_jacobian
+        senses = np.sign(plane.normal @ J[3:])
+        origins = plane.to_plane(cross(J[3:].T, J[:3].T).T).T
+        arms = self.tip_position - origins
+        a = weights.T * senses[:, None]
+        below = np.cumsum(a, axis=0)
+        own = np.einsum("jk,jk->j", a, arms)
+        above = np.cumsum(own[::-1])[::-1] - own
+        return -senses * (np.einsum("jk,jk->j", below, arms) + above)
 
     # --- distances ----------------------------------------------------------------
 

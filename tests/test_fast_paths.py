@@ -1,0 +1,121 @@
+"""Each shortcut of the evaluation path equals the plain reference it replaces, on random
+states: closed forms against SVDs, vectorised forms against per-item calls."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import toolkit
+from toolkit.kinematics.configuration import Configuration
+from toolkit.obstacles import circle, rectangle
+from toolkit.potentials import ThesisObstaclePotential, contour
+from toolkit.solver import DampedPseudoInverse, PriorityLevel, PrioritySolver, PseudoInverse
+from toolkit.solver.pseudoinverse import CLOSED_FORM_CONDITION
+
+from .random_arms import random_planar_urdf
+
+ARMS = ("arm3", "arm4", "arm6", "arm7")
+
+
+def _svd_pinv(matrix: np.ndarray, damping: float = 0.0) -> np.ndarray:
+    U, sigma, Vt = np.linalg.svd(matrix, full_matrices=False)
+    return (Vt.T * (sigma / (sigma**2 + damping))) @ U.T
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_two_row_closed_form_equals_the_svd(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 12))
+    J = rng.normal(size=(2, n))
+    for matrix in (J, np.vstack([J[0], J[0] + 0.05 * J[1]])):  # well and less well conditioned
+        exact = PseudoInverse()(matrix)
+        assert np.allclose(exact.inverse, np.linalg.pinv(matrix), atol=1e-11)
+        assert np.allclose(exact.singular_values, np.linalg.svd(matrix, compute_uv=False))
+        damped = DampedPseudoInverse(epsilon=10.0, max_damping=0.3)(matrix)
+        assert damped.damping > 0.0
+        assert np.allclose(damped.inverse, _svd_pinv(matrix, damped.damping), atol=1e-11)
+
+
+def test_near_singular_two_row_matrices_fall_back_to_the_svd() -> None:
+    J = np.array([[1.0, 0.0, 0.0], [1.0, 1e-3 / CLOSED_FORM_CONDITION, 0.0]])
+    inversion = PseudoInverse()(J)
+    assert np.allclose(inversion.inverse, np.linalg.pinv(J), rtol=1e-9, atol=1e-9)
+    singular = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0]])  # rank 1
+    inversion = PseudoInverse()(singular)
+    assert inversion.rank == 1
+    assert np.allclose(inversion.inverse, np.linalg.pinv(singular, rcond=1e-10), atol=1e-12)
+
+
+@pytest.mark.parametrize("strategy", ["exact", "chiaverini"])
+def test_identity_level_equals_the_general_path(strategy: str) -> None:
+    rng = np.random.default_rng(4)
+    n = 6
+    J1, b1, b2 = rng.normal(size=(2, n)), rng.normal(size=2), rng.normal(size=n)
+    solution = PrioritySolver(strategy).solve(
+        [PriorityLevel(J1, b1), PriorityLevel(np.eye(n), b2)], n
+    )
+    N = np.eye(n) - np.linalg.pinv(J1) @ J1
+    x1 = np.linalg.pinv(J1) @ b1
+    reference = x1 + np.linalg.pinv(N) @ (b2 - x1) if strategy == "exact" else x1 + N @ (b2 - x1)
+    assert np.allclose(solution.x, reference, atol=1e-12)
+    assert np.allclose(solution.projector, 0.0)
+    assert solution.inversions[1].rank == (n - 2 if strategy == "exact" else n)
+
+
+def test_contours_equal_the_one_point_contour() -> None:
+    obstacles = [
+        rectangle((0.5, 0.4), (0.3, 0.2), angle=0.6, name="r"),
+        circle((-0.4, 0.2), 0.25, name="c"),
+        rectangle((0.1, -0.6), (0.2, 0.5), name="s"),
+    ]
+    potential = ThesisObstaclePotential(obstacles, 1.0)
+    points = np.random.default_rng(1).uniform(-1.0, 1.0, size=(9, 2))
+    values, gradients = potential._evaluate(points)
+    for i, point in enumerate(points):
+        for k, obstacle in enumerate(obstacles):
+            value, gradient = contour(obstacle, point)
+            assert values[i, k] == pytest.approx(value, rel=1e-12)
+            assert np.allclose(gradients[i, k], gradient, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", [*ARMS, "tilted"])
+def test_midpoint_jacobians_equal_the_frame_jacobians(name: str) -> None:
+    rng = np.random.default_rng(2)
+    model = (
+        toolkit.load(random_planar_urdf(rng, 5, tilted=True, prismatic=True))
+        if name == "tilted"
+        else toolkit.load_preset(name)
+    )
+    state = Configuration(model, model.random_configuration(rng))
+    for i, frame in enumerate(model.midpoint_frame_ids):
+        assert np.allclose(state.midpoint_jacobians[i], state.point_jacobian(frame), atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_revolute_manipulability_gradient_equals_the_full_contraction(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    model = (
+        toolkit.load_preset(ARMS[seed])
+        if seed < len(ARMS)
+        else toolkit.load(random_planar_urdf(rng, 5, tilted=True))
+    )
+    assert all(kind == "revolute" for kind in model.chain.joint_types)
+    state = Configuration(model, model.random_configuration(rng))
+    U, sigma, Vt = np.linalg.svd(state.tip_jacobian, full_matrices=False)
+    weights = sigma[1] * np.outer(U[:, 0], Vt[0]) + sigma[0] * np.outer(U[:, 1], Vt[1])
+    reference = np.einsum("ab,abk->k", weights, state.tip_jacobian_derivative)
+    assert np.allclose(state.manipulability_gradient, reference, atol=1e-12)
+
+
+def test_prismatic_chains_take_the_full_contraction() -> None:
+    model = toolkit.load(
+        random_planar_urdf(np.random.default_rng(7), 4, tilted=True, prismatic=True)
+    )
+    state = Configuration(model, np.full(model.dof, 0.2))
+    assert not state._all_revolute
+    U, sigma, Vt = np.linalg.svd(state.tip_jacobian, full_matrices=False)
+    others = [np.prod(np.delete(sigma, i)) for i in range(sigma.size)]
+    weights = sum(c * np.outer(U[:, i], Vt[i]) for i, c in enumerate(others))
+    reference = np.einsum("ab,abk->k", weights, state.tip_jacobian_derivative)
+    assert np.allclose(state.manipulability_gradient, reference, atol=1e-12)
