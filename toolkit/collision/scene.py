@@ -264,12 +264,10 @@ class CollisionScene:
             flat_p1[pair] = retried.getNearestPoint1()
             flat_p2[pair] = retried.getNearestPoint2()
         distance = flat_distance.reshape(n_links, n_obstacles)
-        p1 = flat_p1.reshape(n_links, n_obstacles, 3)
-        p2 = flat_p2.reshape(n_links, n_obstacles, 3)
-        normal = flat_normal.reshape(n_links, n_obstacles, 3)
-        out_of_plane = np.abs(normal @ plane.normal)
+        out_of_plane = np.abs(flat_normal @ plane.normal).reshape(n_links, n_obstacles)
         if np.any(out_of_plane > _IN_PLANE):
             bad = np.unravel_index(int(np.argmax(out_of_plane)), out_of_plane.shape)
+            normal = flat_normal.reshape(n_links, n_obstacles, 3)
             raise DistanceError(
                 f"coal resolved link '{self.capsules[int(bad[0])].link}' and obstacle "
                 f"'{self.obstacles[int(bad[1])].name}' along the plane normal (normal "
@@ -278,12 +276,15 @@ class CollisionScene:
             )
         # ∂d/∂q = −nᵀ J_{p₁} with J_{p₁}[:, j] = v_j + ω_j × p₁ from the world joint
         # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
+        # (2-D products throughout: a stacked matmul would call BLAS once per link.)
         J = np.asarray(model_data.J).reshape(6, -1)
-        moment = cross(p1, normal)
-        gradient = -(normal @ J[:3] + moment @ J[3:]) * self._moves[:, None, :]
-        link_points = p1 @ plane.basis
-        obstacle_points = p2 @ plane.basis
-        normals = normal @ plane.basis
+        moment = cross(flat_p1, flat_normal)
+        gradient = -(flat_normal @ J[:3] + moment @ J[3:]).reshape(n_links, n_obstacles, n)
+        gradient *= self._moves[:, None, :]
+        shape = (n_links, n_obstacles, 2)
+        link_points = (flat_p1 @ plane.basis).reshape(shape)
+        obstacle_points = (flat_p2 @ plane.basis).reshape(shape)
+        normals = (flat_normal @ plane.basis).reshape(shape)
         return LinkObstacleDistances(
             distance=distance,
             link_points=link_points,

@@ -81,7 +81,9 @@ class ThesisObstaclePotential:
         discs = [o for o in active if isinstance(o, Circle)]
         # Rectangles: centre c, rotation R (plane ← rectangle), 1 / half-sizes.
         self._rectangle_centers = np.array([o.center for o in rectangles]).reshape(-1, 2)
-        self._rotations = np.array([o.rotation for o in rectangles]).reshape(-1, 2, 2)
+        rotations = np.array([o.rotation for o in rectangles]).reshape(-1, 2, 2)
+        self._r00, self._r01 = rotations[:, 0, 0], rotations[:, 0, 1]
+        self._r10, self._r11 = rotations[:, 1, 0], rotations[:, 1, 1]
         self._inverse_half = np.array([2.0 / o.size for o in rectangles]).reshape(-1, 2)
         # Circles: centre c and 1 / r².
         self._circle_centers = np.array([o.center for o in discs]).reshape(-1, 2)
@@ -98,13 +100,27 @@ class ThesisObstaclePotential:
         value = np.empty((P, len(self.obstacles)))
         gradient = np.empty((P, len(self.obstacles), 2))
         if self._rectangles.size:
-            offset = points[:, None, :] - self._rectangle_centers
-            scaled = (offset[:, :, None, :] @ self._rotations)[:, :, 0, :] * self._inverse_half
+            # Elementwise 2×2 products (a stacked matmul would call BLAS once per pair).
+            x = points[:, None, 0] - self._rectangle_centers[:, 0]
+            y = points[:, None, 1] - self._rectangle_centers[:, 1]
+            scaled = np.stack(
+                [
+                    (x * self._r00 + y * self._r10) * self._inverse_half[:, 0],
+                    (x * self._r01 + y * self._r11) * self._inverse_half[:, 1],
+                ],
+                axis=-1,
+            )
             s2 = scaled * scaled
             s4 = s2 * s2
             value[:, self._rectangles] = (s4 * s4).sum(axis=-1)
             local = (EXPONENT * s4 * s2 * scaled) * self._inverse_half
-            gradient[:, self._rectangles] = (self._rotations @ local[:, :, :, None])[..., 0]
+            gradient[:, self._rectangles] = np.stack(
+                [
+                    self._r00 * local[..., 0] + self._r01 * local[..., 1],
+                    self._r10 * local[..., 0] + self._r11 * local[..., 1],
+                ],
+                axis=-1,
+            )
         if self._circles.size:
             offset = points[:, None, :] - self._circle_centers
             rho2 = (offset * offset).sum(axis=-1) * self._inverse_r2
