@@ -119,3 +119,20 @@ def test_prismatic_chains_take_the_full_contraction() -> None:
     weights = sum(c * np.outer(U[:, i], Vt[i]) for i, c in enumerate(others))
     reference = np.einsum("ab,abk->k", weights, state.tip_jacobian_derivative)
     assert np.allclose(state.manipulability_gradient, reference, atol=1e-12)
+
+
+@pytest.mark.parametrize("level", ["velocity", "acceleration"])
+@pytest.mark.parametrize("potential", ["clearance", "thesis", "manipulability"])
+def test_one_joint_arms_take_the_same_paths(level: str, potential: str) -> None:
+    from toolkit.benchmark import arm_model, build_controller
+
+    model = arm_model("planar1")
+    controller = build_controller(model, level, potential)  # type: ignore[arg-type]
+    x = controller.evaluate(0.3, np.array([0.4]), np.array([0.2]))
+    state = controller.state
+    assert x.shape == (1,) and np.all(np.isfinite(x))
+    assert np.allclose(
+        state.midpoint_jacobians[0], state.point_jacobian(model.midpoint_frame_ids[0])
+    )
+    assert state.distances.gradient.shape == (1, 3, 1)
+    assert np.allclose(state.manipulability_gradient, 0.0, atol=1e-12)  # w = l₁ for one link
