@@ -74,25 +74,88 @@ class ThesisObstaclePotential:
                 )
         self.obstacles: tuple[Rectangle | Circle, ...] = active  # type: ignore[assignment]
         self.gain = require_gain(gain, "k_o")
+        circles = np.array([isinstance(o, Circle) for o in active], dtype=bool)
+        self._rectangles = np.flatnonzero(~circles)
+        self._circles = np.flatnonzero(circles)
+        rectangles = [o for o in active if isinstance(o, Rectangle)]
+        discs = [o for o in active if isinstance(o, Circle)]
+        # Rectangles: centre c, rotation R (plane ← rectangle), 1 / half-sizes.
+        self._rectangle_centers = np.array([o.center for o in rectangles]).reshape(-1, 2)
+        rotations = np.array([o.rotation for o in rectangles]).reshape(-1, 2, 2)
+        self._r00, self._r01 = rotations[:, 0, 0], rotations[:, 0, 1]
+        self._r10, self._r11 = rotations[:, 1, 0], rotations[:, 1, 1]
+        self._inverse_half = np.array([2.0 / o.size for o in rectangles]).reshape(-1, 2)
+        # Circles: centre c and 1 / r².
+        self._circle_centers = np.array([o.center for o in discs]).reshape(-1, 2)
+        self._inverse_r2 = np.array([1.0 / o.radius**2 for o in discs])
+
+    def _evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """C_o and ∂C_o/∂p at every point and obstacle: (P, O) and (P, O, 2) [1/m].
+
+        The same numbers as :func:`contour`, for all pairs at once: for a rectangle
+        s = Rᵀ(p − c)/(L/2, H/2), C = Σ s⁸ and ∇C = R (8 s⁷/(L/2, H/2)); for a circle
+        ρ² = |p − c|²/r², C = ρ⁸ and ∇C = 8 ρ⁶ (p − c)/r².
+        """
+        P = points.shape[0]
+        value = np.empty((P, len(self.obstacles)))
+        gradient = np.empty((P, len(self.obstacles), 2))
+        if self._rectangles.size:
+            # Elementwise 2×2 products (a stacked matmul would call BLAS once per pair).
+            x = points[:, None, 0] - self._rectangle_centers[:, 0]
+            y = points[:, None, 1] - self._rectangle_centers[:, 1]
+            scaled = np.stack(
+                [
+                    (x * self._r00 + y * self._r10) * self._inverse_half[:, 0],
+                    (x * self._r01 + y * self._r11) * self._inverse_half[:, 1],
+                ],
+                axis=-1,
+            )
+            s2 = scaled * scaled
+            s4 = s2 * s2
+            value[:, self._rectangles] = (s4 * s4).sum(axis=-1)
+            local = (EXPONENT * s4 * s2 * scaled) * self._inverse_half
+            gradient[:, self._rectangles] = np.stack(
+                [
+                    self._r00 * local[..., 0] + self._r01 * local[..., 1],
+                    self._r10 * local[..., 0] + self._r11 * local[..., 1],
+                ],
+                axis=-1,
+            )
+        if self._circles.size:
+            offset = points[:, None, :] - self._circle_centers
+            rho2 = (offset * offset).sum(axis=-1) * self._inverse_r2
+            rho4 = rho2 * rho2
+            value[:, self._circles] = rho4 * rho4
+            gradient[:, self._circles] = (EXPONENT * rho4 * rho2 * self._inverse_r2)[
+                ..., None
+            ] * offset
+        return value, gradient
+
+    def _contours(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        """C_o(p_i) (n, O) and ∂C_o/∂p (n, O, 2), once per state."""
+        return state.cached(
+            (id(self), "contours"), lambda: self._evaluate(state.midpoint_positions)
+        )
 
     def contours(self, state: Configuration) -> np.ndarray:
         """C_o(p_i) for every midpoint i and active obstacle o, (n, O)."""
-        points = state.midpoint_positions
-        return np.array([[contour(o, p)[0] for o in self.obstacles] for p in points]).reshape(
-            len(points), len(self.obstacles)
-        )
+        return self._contours(state)[0]
 
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """Midpoints with C_o <= 1 (inside or on an obstacle's contour)."""
         values = self.contours(state)
+        inside = values <= 1.0
+        if not inside.any():
+            return ()
         links = state.model.link_names
         return tuple(
             Violation(
-                self.name, f"midpoint of '{links[i]}' in obstacle '{o.name}'", values[i, k], 1.0
+                self.name,
+                f"midpoint of '{links[i]}' in obstacle '{self.obstacles[k].name}'",
+                values[i, k],
+                1.0,
             )
-            for i in range(values.shape[0])
-            for k, o in enumerate(self.obstacles)
-            if values[i, k] <= 1.0
+            for i, k in zip(*np.nonzero(inside), strict=True)
         )
 
     def value(self, state: Configuration) -> float:
@@ -103,11 +166,8 @@ class ThesisObstaclePotential:
     def gradient(self, state: Configuration) -> np.ndarray:
         """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} [J/rad]."""
         require_domain(self, state)
-        gradient = np.zeros(state.model.dof)
-        for i, frame in enumerate(state.model.midpoint_frame_ids):
-            point = state.midpoint_positions[i]
-            J = state.point_jacobian(frame)
-            for obstacle in self.obstacles:
-                value, grad_point = contour(obstacle, point)
-                gradient -= self.gain / (value - 1.0) ** 2 * (grad_point @ J)
-        return gradient
+        values, gradients = self._contours(state)
+        if values.size == 0:
+            return np.zeros(state.model.dof)
+        forces = np.einsum("po,pok->pk", self.gain / (values - 1.0) ** 2, gradients)
+        return -np.einsum("pk,pkn->n", forces, state.midpoint_jacobians)
