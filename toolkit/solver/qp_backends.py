@@ -1,0 +1,215 @@
+r"""One small dense QP, and the libraries that can solve it behind one interface.
+
+The hierarchical QP (:mod:`toolkit.solver.hqp`) builds every level as a
+:class:`QuadraticProgram` record and hands it to a :class:`QPBackend`; it never imports a
+QP library itself (qpsolvers' ``Problem`` / TSID's ``SolverHQP`` split):
+
+.. math:: \min_y \tfrac12 y^T P y + c^T y \quad \text{s.t.} \quad G y \le h
+
+Backends: ``"quadprog"`` (Goldfarb–Idnani dual active set, the default: the fastest on the
+problems a control step poses, and exact to rounding; see the README, "Hierarchical QP"),
+``"daqp"`` (dual active set, also exact), ``"proxsuite"`` (proximal augmented Lagrangian)
+and ``"osqp"`` (ADMM); the last two are iterative and meet their tolerances only.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from toolkit.errors import InputError, ToolkitError
+
+
+class QPError(ToolkitError):
+    """A QP backend failed on a problem (carries the problem and the backend's status).
+
+    Attributes:
+        problem: The :class:`QuadraticProgram` that failed.
+        status: The backend's own status or message.
+    """
+
+    def __init__(self, message: str, problem: QuadraticProgram, status: str) -> None:
+        super().__init__(message)
+        self.problem = problem
+        self.status = status
+
+
+@dataclass(frozen=True)
+class QuadraticProgram:
+    """min ½ yᵀPy + cᵀy subject to G y ≤ h; P symmetric positive definite.
+
+    Attributes:
+        P: (k, k) cost matrix.
+        c: (k,) cost vector.
+        G: (m, k) inequality rows (m may be 0).
+        h: (m,) inequality bounds.
+    """
+
+    P: np.ndarray
+    c: np.ndarray
+    G: np.ndarray
+    h: np.ndarray
+
+    def __post_init__(self) -> None:
+        k = self.c.shape[0]
+        if self.P.shape != (k, k) or self.G.shape[1:] != (k,) or self.h.shape != self.G.shape[:1]:
+            raise InputError(
+                f"QP shapes do not fit: P {self.P.shape}, c {self.c.shape}, "
+                f"G {self.G.shape}, h {self.h.shape}"
+            )
+
+    def violation(self, y: np.ndarray) -> float:
+        """Largest violation max(G y − h, 0) of the inequality rows at y."""
+        if self.h.size == 0:
+            return 0.0
+        return float(max(0.0, float(np.max(self.G @ y - self.h))))
+
+
+class QPBackend(Protocol):
+    """Anything that solves a :class:`QuadraticProgram`."""
+
+    name: str
+
+    def solve(self, problem: QuadraticProgram) -> np.ndarray:
+        """The minimiser y.
+
+        Raises:
+            QPError: The library did not find an optimal solution.
+        """
+        ...
+
+
+class QuadprogBackend:
+    """quadprog's ``solve_qp`` (Goldfarb–Idnani): min ½yᵀPy − aᵀy s.t. Cᵀy ≥ b."""
+
+    name = "quadprog"
+
+    def __init__(self) -> None:
+        self._solve_qp = _module("quadprog").solve_qp
+
+    def solve(self, problem: QuadraticProgram) -> np.ndarray:
+        """See :class:`QPBackend`."""
+        try:
+            y = self._solve_qp(problem.P, -problem.c, -problem.G.T, -problem.h, 0)[0]
+        except ValueError as error:  # "constraints are inconsistent", "not positive definite"
+            raise QPError(f"quadprog: {error}", problem, str(error)) from None
+        return np.asarray(y, dtype=float)
+
+
+class DaqpBackend:
+    """DAQP's dense dual active-set solver: min ½yᵀHy + fᵀy s.t. A y ≤ b_upper."""
+
+    name = "daqp"
+
+    def __init__(self) -> None:
+        self._daqp = _module("daqp")
+
+    def solve(self, problem: QuadraticProgram) -> np.ndarray:
+        """See :class:`QPBackend`."""
+        m = problem.h.size
+        G = problem.G if m else np.zeros((0, problem.c.size))
+        y, _, flag, _ = self._daqp.solve(
+            np.ascontiguousarray(problem.P),
+            np.ascontiguousarray(problem.c),
+            np.ascontiguousarray(G),
+            np.ascontiguousarray(problem.h),
+            np.full(m, -1e30),
+            np.zeros(m, dtype=np.intc),
+        )
+        if flag < 1:
+            raise QPError(f"daqp: exit flag {flag}", problem, str(flag))
+        return np.asarray(y, dtype=float)
+
+
+class ProxsuiteBackend:
+    """ProxQP (proxsuite, dense): min ½yᵀHy + gᵀy s.t. l ≤ C y ≤ u."""
+
+    name = "proxsuite"
+
+    def __init__(self, tolerance: float = 1e-10) -> None:
+        self._proxqp = _module("proxsuite").proxqp
+        self.tolerance = float(tolerance)
+
+    def solve(self, problem: QuadraticProgram) -> np.ndarray:
+        """See :class:`QPBackend`."""
+        m = problem.h.size
+        result = self._proxqp.dense.solve(
+            H=problem.P,
+            g=problem.c,
+            C=problem.G if m else None,
+            l=np.full(m, -1e30) if m else None,
+            u=problem.h if m else None,
+            eps_abs=self.tolerance,
+            eps_rel=0.0,
+        )
+        status = result.info.status
+        if status != self._proxqp.PROXQP_SOLVED:
+            raise QPError(f"proxsuite: {status}", problem, str(status))
+        return np.asarray(result.x, dtype=float)
+
+
+class OsqpBackend:
+    """OSQP (ADMM, sparse): min ½yᵀPy + qᵀy s.t. l ≤ A y ≤ u, polished."""
+
+    name = "osqp"
+
+    def __init__(self, tolerance: float = 1e-10) -> None:
+        self._osqp = _module("osqp")
+        self._sparse = _module("scipy.sparse")
+        self.tolerance = float(tolerance)
+
+    def solve(self, problem: QuadraticProgram) -> np.ndarray:
+        """See :class:`QPBackend`."""
+        sparse = self._sparse
+        k, m = problem.c.size, problem.h.size
+        solver = self._osqp.OSQP()
+        solver.setup(
+            P=sparse.csc_matrix(np.triu(problem.P)),
+            q=problem.c,
+            A=sparse.csc_matrix(problem.G if m else np.zeros((0, k))),
+            l=np.full(m, -np.inf),
+            u=problem.h,
+            eps_abs=self.tolerance,
+            eps_rel=self.tolerance,
+            polishing=True,
+            max_iter=100_000,
+            verbose=False,
+        )
+        result = solver.solve()
+        if result.info.status not in ("solved", "solved inaccurate"):
+            raise QPError(f"osqp: {result.info.status}", problem, str(result.info.status))
+        return np.asarray(result.x, dtype=float)
+
+
+#: Every backend by name.
+BACKENDS: dict[str, type] = {
+    "daqp": DaqpBackend,
+    "osqp": OsqpBackend,
+    "proxsuite": ProxsuiteBackend,
+    "quadprog": QuadprogBackend,
+}
+
+
+def backend(name: str = "quadprog") -> QPBackend:
+    """The backend called ``name``.
+
+    Raises:
+        InputError: An unknown name, or a library that is not installed.
+    """
+    if name not in BACKENDS:
+        raise InputError(f"QP backend {name!r} is unknown; valid: {', '.join(sorted(BACKENDS))}")
+    instance: QPBackend = BACKENDS[name]()
+    return instance
+
+
+def _module(name: str):  # type: ignore[no-untyped-def]
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        raise InputError(
+            f"the QP backend needs the Python package '{name}', which is not installed "
+            f"(pip install {name})"
+        ) from None
