@@ -26,10 +26,21 @@ from toolkit.potentials import (
 )
 from toolkit.scenarios.schema import Scenario, ScenarioError
 from toolkit.simulation.controller import TaskPriorityController
+from toolkit.simulation.hqp_controller import HierarchicalController, SlackRecord
 from toolkit.simulation.simulator import SimulationSettings, Simulator
-from toolkit.solver import DampedPseudoInverse, PrioritySolver, PseudoInverse
-from toolkit.tasks import PotentialTask, Task, TipPositionTask
+from toolkit.solver import DampedPseudoInverse, HierarchicalQP, PrioritySolver, PseudoInverse
+from toolkit.tasks import (
+    ClearanceConstraint,
+    Constraint,
+    JointBounds,
+    PotentialTask,
+    Task,
+    TipPositionTask,
+)
 from toolkit.trajectories.straight_line import StraightLine, straight_line
+
+#: The record of the tip level's slack in ``result.npz`` (HQP runs) [task units].
+TIP_SLACK = "tip_slack"
 
 
 @dataclass(frozen=True)
@@ -154,17 +165,21 @@ def build(scenario: Scenario) -> RunSetup:
     tasks: list[Task] = [
         TipPositionTask(trajectory, gain=control["gain"], c1=control["c1"], c2=control["c2"])
     ]
-    if control["level"] == "acceleration":
+    controller: TaskPriorityController
+    if control["solver"] == "hqp":
+        controller, potentials = _hqp_controller(scenario, model, scene, tasks, q_max)
+    elif control["level"] == "acceleration":
         tasks.append(PotentialTask(potentials, [Dissipation(control["k_d"])]))
     elif potentials:
         tasks.append(PotentialTask(potentials, gain=1.0))
-    first = (
-        DampedPseudoInverse(control["damping_epsilon"], control["damping_max"])
-        if "damping_epsilon" in control and "damping_max" in control
-        else None
-    )
-    solver = PrioritySolver(control["solver"], inverse=PseudoInverse(), first_inverse=first)
-    controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
+    if control["solver"] != "hqp":
+        first = (
+            DampedPseudoInverse(control["damping_epsilon"], control["damping_max"])
+            if "damping_epsilon" in control and "damping_max" in control
+            else None
+        )
+        solver = PrioritySolver(control["solver"], inverse=PseudoInverse(), first_inverse=first)
+        controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
     sim = scenario.sim
     settings = SimulationSettings(
         duration=scenario.trajectory["duration"],
@@ -190,6 +205,63 @@ def build(scenario: Scenario) -> RunSetup:
         qd0,
         q_max,
     )
+
+
+def _per_joint(scenario: Scenario, key: str, n: int) -> np.ndarray:
+    values = np.array(scenario.control[key], dtype=float)
+    if values.size not in (1, n):
+        raise ScenarioError(
+            f"{scenario.source}: [control].{key} has {values.size} values; give 1 or {n}"
+        )
+    return np.broadcast_to(values, (n,)).copy()
+
+
+def _hqp_controller(
+    scenario: Scenario,
+    model: PlanarModel,
+    scene: CollisionScene,
+    tasks: list[Task],
+    q_max: np.ndarray,
+) -> tuple[TaskPriorityController, list[Potential]]:
+    """The hierarchical-QP controller: clearance and joint limits above the tip task.
+
+    Level 0 holds the constraints of ``secondary`` ("obstacles": d ≥ d_s; "joint_limits":
+    position, and optionally speed and torque, limits); the tip task follows; below it the
+    damped free dynamics at acceleration level, and p = −w with "manipulability".
+    """
+    control, n = scenario.control, model.dof
+    constraints: list[Constraint] = []
+    if "obstacles" in control["secondary"]:
+        constraints.append(
+            ClearanceConstraint(
+                control["d_s"], control["gamma"], control["k1"], control["k2"], control["d_watch"]
+            )
+        )
+    if "joint_limits" in control["secondary"]:
+        constraints.append(
+            JointBounds(
+                -q_max,
+                q_max,
+                scenario.sim["dt"],
+                velocity_limit=np.radians(_per_joint(scenario, "qd_max_deg", n))
+                if "qd_max_deg" in control
+                else None,
+                torque_limit=_per_joint(scenario, "tau_max", n) if "tau_max" in control else None,
+                k1=control["k1"],
+                k2=control["k2"],
+            )
+        )
+    lower: list[Potential] = []
+    if "manipulability" in control["secondary"]:
+        lower.append(ManipulabilityPotential(control["k_m"]))
+    if control["level"] == "acceleration":
+        tasks.append(PotentialTask(lower, [Dissipation(control["k_d"])], name="posture"))
+    elif lower:
+        tasks.append(PotentialTask(lower, gain=1.0, name="posture"))
+    controller = HierarchicalController(
+        model, tasks, constraints, control["level"], HierarchicalQP(control["qp"]), scene
+    )
+    return controller, [SlackRecord(controller, tasks[0].name, TIP_SLACK), *lower]
 
 
 def initial_tip(setup: RunSetup) -> np.ndarray:

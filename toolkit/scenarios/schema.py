@@ -59,7 +59,18 @@ _CONTROL = {
     "solver",
     "damping_epsilon",
     "damping_max",
+    # the hierarchical QP (solver = "hqp"), see _hqp_control
+    "d_s",
+    "d_watch",
+    "gamma",
+    "k1",
+    "k2",
+    "qd_max_deg",
+    "tau_max",
+    "qp",
 }
+#: QP libraries the hierarchical QP can use (toolkit.solver.qp_backends).
+QP_BACKENDS = ("quadprog", "daqp", "proxsuite", "osqp")
 _SIM = {"integrator", "dt", "samples", "method", "rtol", "atol", "max_joint_speed"}
 SECONDARY = ("obstacles", "joint_limits", "manipulability")
 
@@ -218,6 +229,35 @@ def _obstacle(entry: Any, index: int) -> ObstacleSpec:
     return ObstacleSpec(shape, name, active, vertices=points)
 
 
+def _hqp_control(control: dict[str, Any], solver: str) -> dict[str, Any]:
+    """The keys of the hierarchical QP (``solver = "hqp"``), checked; refused otherwise."""
+    keys = ("d_s", "d_watch", "gamma", "k1", "k2", "qd_max_deg", "tau_max", "qp")
+    if solver != "hqp":
+        given = [key for key in keys if key in control]
+        if given:
+            raise ScenarioError(f'[control].{given[0]} needs solver = "hqp"')
+        return {}
+    checked: dict[str, Any] = {
+        "d_s": _number(control, "d_s", "[control]", False, 0.01),
+        "d_watch": _number(control, "d_watch", "[control]", True, 0.3),
+        "gamma": _number(control, "gamma", "[control]", True, 20.0),
+        "k1": _number(control, "k1", "[control]", False, 200.0),
+        "k2": _number(control, "k2", "[control]", True, 10000.0),
+        "qp": _choice(control, "qp", "[control]", QP_BACKENDS, "quadprog"),
+    }
+    if checked["d_watch"] <= checked["d_s"]:
+        raise ScenarioError(
+            f"[control].d_watch ({checked['d_watch']}) must exceed d_s ({checked['d_s']})"
+        )
+    for key in ("qd_max_deg", "tau_max"):
+        if key in control:
+            values = _numbers(control, key, "[control]")
+            if not values or min(values) <= 0:
+                raise ScenarioError(f"[control].{key} must be positive values, got {values!r}")
+            checked[key] = values
+    return checked
+
+
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Read and check a scenario from TOML text.
 
@@ -291,8 +331,9 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         ),
         "secondary": tuple(secondary),
         "potential": _choice(control, "potential", "[control]", ("thesis", "clearance"), "thesis"),
-        "solver": _choice(control, "solver", "[control]", ("exact", "chiaverini"), "exact"),
+        "solver": _choice(control, "solver", "[control]", ("exact", "chiaverini", "hqp"), "exact"),
     }
+    control_checked |= _hqp_control(control, control_checked["solver"])
     defaults = {
         "c1": 50.0,
         "c2": 100.0,

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -205,7 +205,7 @@ def backend(name: str = "quadprog") -> QPBackend:
     return instance
 
 
-def _module(name: str):  # type: ignore[no-untyped-def]
+def _module(name: str) -> Any:
     try:
         return importlib.import_module(name)
     except ImportError:

@@ -37,3 +37,22 @@ class Task(Protocol):
     def acceleration_target(self, state: Configuration, t: float) -> np.ndarray:
         """H in J q̈ = h."""
         ...
+
+
+@runtime_checkable
+class Constraint(Protocol):
+    """An inequality task: rows G x ≤ h at velocity (x = q̇) or acceleration level (x = q̈).
+
+    Solved by the hierarchical QP (:mod:`toolkit.solver.hqp`), which holds them at their
+    optimal slack for every lower level; like a :class:`Task`, it never names the solver.
+    """
+
+    name: str
+
+    def velocity_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(G, h) of G q̇ ≤ h; G is (m, n), h is (m,)."""
+        ...
+
+    def acceleration_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(G, h) of G q̈ ≤ h."""
+        ...

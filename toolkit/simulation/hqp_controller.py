@@ -1,0 +1,136 @@
+r"""The task-priority controller with the hierarchical QP: constraints first, then the tasks.
+
+Level 0 holds every :class:`~toolkit.tasks.base.Constraint` (clearance, joint limits) as
+inequality rows; levels 1, 2, … are the tasks in their priority order (the tip trajectory,
+then a posture or potential task) as equality rows. A lower level never changes what a
+higher one achieves (:mod:`toolkit.solver.hqp`), so when the tip cannot follow its line
+without breaking a constraint the tip level's slack absorbs it — the constraint holds, the
+tip is relaxed, and :attr:`HierarchicalController.last_hqp` says by how much.
+
+Same interface as :class:`~toolkit.simulation.controller.TaskPriorityController`
+(``evaluate``, ``state``, ``level``), so the simulator does not change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from toolkit.collision.scene import CollisionScene
+from toolkit.errors import InputError
+from toolkit.model.planar_model import PlanarModel
+from toolkit.potentials.base import Violation
+from toolkit.simulation.controller import Level, TaskPriorityController
+from toolkit.solver.hqp import HierarchicalQP, HQPLevel, HQPSolution
+from toolkit.tasks.base import Constraint, Task
+
+if TYPE_CHECKING:
+    from toolkit.kinematics.configuration import Configuration
+
+#: Name of the constraint level in :attr:`HQPSolution.slacks`.
+CONSTRAINT_LEVEL = "constraints"
+
+
+class HierarchicalController(TaskPriorityController):
+    """Constraints, then tasks in strict priority order, solved by the hierarchical QP.
+
+    Args:
+        model: The arm.
+        tasks: The equality tasks, highest priority first.
+        constraints: The inequality tasks, all held above every task.
+        level: ``"velocity"`` (output θ̇) or ``"acceleration"`` (output θ̈).
+        hqp: The solver (default: quadprog backend).
+        scene: Obstacles for true distances.
+    """
+
+    def __init__(
+        self,
+        model: PlanarModel,
+        tasks: Sequence[Task],
+        constraints: Sequence[Constraint] = (),
+        level: Level = "acceleration",
+        hqp: HierarchicalQP | None = None,
+        scene: CollisionScene | None = None,
+    ) -> None:
+        super().__init__(model, tasks, level, None, scene)
+        for constraint in constraints:
+            if not isinstance(constraint, Constraint):
+                raise InputError(f"{constraint!r} is not a constraint (no velocity_rows ...)")
+        self.constraints = tuple(constraints)
+        self.hqp = hqp or HierarchicalQP()
+        self.last_hqp: HQPSolution | None = None
+
+    def levels(self, t: float) -> list[HQPLevel]:
+        """The HQP levels at the current state and time t."""
+        state, n = self.state, self.model.dof
+        velocity = self.level == "velocity"
+        G_rows, h_rows = [np.zeros((0, n))], [np.zeros(0)]
+        for constraint in self.constraints:
+            G, h = (
+                constraint.velocity_rows(state, t)
+                if velocity
+                else constraint.acceleration_rows(state, t)
+            )
+            G_rows.append(G)
+            h_rows.append(h)
+        levels = [
+            HQPLevel.build(n, G=np.vstack(G_rows), h=np.concatenate(h_rows), name=CONSTRAINT_LEVEL)
+        ]
+        for task in self.tasks:
+            target = (
+                task.velocity_target(state, t) if velocity else task.acceleration_target(state, t)
+            )
+            levels.append(HQPLevel.build(n, A=task.jacobian(state), b=target, name=task.name))
+        return levels
+
+    def evaluate(self, t: float, q: npt.ArrayLike, qd: npt.ArrayLike | None = None) -> np.ndarray:
+        """θ̇ or θ̈ at (t, q, q̇): the HQP of :meth:`levels`."""
+        self.state.update(q, qd)
+        solution = self.hqp.solve(self.levels(t), self.model.dof)
+        self.last_hqp = solution
+        return solution.x
+
+
+class SlackRecord:
+    """A level's slack at each recorded state, recorded as if it were a potential.
+
+    The simulator records ``value(state)`` of every potential it is given at every sample;
+    this one reads the slack of the controller's last solution (the simulator evaluates the
+    controller at each accepted state before recording it). It has no gradient and no
+    domain: nothing acts on it.
+
+    Args:
+        controller: The HQP controller.
+        level: The level whose slack norm is recorded (default: the first task).
+        name: The record's name in ``result.npz``.
+    """
+
+    #: As a potential of q only its (empty) violations are ever checked.
+    variable: Literal["q", "qd"] = "q"
+
+    def __init__(
+        self, controller: HierarchicalController, level: str | None = None, name: str = ""
+    ) -> None:
+        self.controller = controller
+        self.level = level or controller.tasks[0].name
+        self.name = name or f"{self.level}_slack"
+
+    def value(self, state: Configuration) -> float:
+        """‖slack‖ of the level at the controller's last solution [task units]."""
+        solution = self.controller.last_hqp
+        return 0.0 if solution is None else solution.slack(self.level).norm
+
+    def gradient(self, state: Configuration) -> np.ndarray:
+        """A record has no gradient.
+
+        Raises:
+            InputError: Always.
+        """
+        raise InputError(f"'{self.name}' is a record, not a potential: it has no gradient")
+
+    def violations(self, state: Configuration) -> tuple[Violation, ...]:
+        """None: a record has no domain."""
+        return ()
