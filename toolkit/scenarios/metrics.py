@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from toolkit.analysis.manipulability import maximum_manipulability, maximum_manipulability_at
-from toolkit.scenarios.build import RunSetup
+from toolkit.scenarios.build import TIP_SLACK, RunSetup
 from toolkit.simulation.result import SimulationResult
 
 #: Tracking metrics ignore the first part of the run (the initial transient).
@@ -35,33 +35,70 @@ def compute_metrics(setup: RunSetup, result: SimulationResult) -> dict[str, Any]
     inactive = [o.name for o in setup.obstacles if not o.active]
     min_active = min((minima[name] for name in active), default=math.inf)
     margin = float(np.min(setup.q_max[None, :] - np.abs(result.q)))
+    return (
+        {
+            "scenario": scenario.name,
+            "figure": scenario.figure,
+            "potential": _potential_label(scenario),
+            "level": scenario.control["level"],
+            "status": result.status.code,
+            "reason": result.status.reason,
+            "stopped_at": result.status.time,
+            "duration": duration,
+            "steps": result.steps,
+            "rejected_steps": result.rejected_steps,
+            "max_tracking_error": float(errors.max()) if errors.size else None,
+            "rms_tracking_error": float(np.sqrt(np.mean(errors**2))) if errors.size else None,
+            "initial_tracking_error": float(result.tracking_error[0]),
+            "min_clearance": _finite_or_none(min_active),
+            "min_clearance_by_obstacle": {k: float(v) for k, v in minima.items()},
+            "collided": bool(min_active < 0.0),
+            "collided_inactive": sorted(name for name in inactive if minima.get(name, 1.0) < 0.0),
+            "collisions": result.metadata.get("collisions", {}),
+            "joint_limit_margin_min": margin,
+            "joint_range_after_settling": [float(v) for v in np.ptp(result.q[settled], axis=0)]
+            if np.any(settled)
+            else None,
+            "manipulability_min": float(result.manipulability.min()),
+            "manipulability_final": float(result.manipulability[-1]),
+            "wall_time_s": result.wall_time_s,
+        }
+        | _manipulability_reference(setup, result)
+        | _tip_relaxation(setup, result)
+    )
+
+
+def _potential_label(scenario: Any) -> str:
+    """What keeps the arm off the obstacles: a potential's name, "hqp" or "none"."""
+    if scenario.control["solver"] == "hqp":
+        return "hqp"
+    return str(scenario.control["potential"]) if scenario.avoids else "none"
+
+
+#: The tip counts as relaxed where its level's slack exceeds this [task units: m per time
+#: unit at velocity level, m per time unit² at acceleration level].
+RELAXED_SLACK = 1e-6
+
+
+def _tip_relaxation(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
+    """HQP runs: when and by how much the tip level was relaxed to keep the constraints.
+
+    ``tip_relaxation_max`` is the largest tracking error [m] at a recorded sample where the
+    tip level's slack exceeds :data:`RELAXED_SLACK`; ``tip_relaxed_duration`` the time those
+    samples cover [time unit]; ``tip_relaxed_from`` the first of them; ``tip_slack_max`` the
+    largest slack [task units]. Zero (and None) when the tip was never relaxed.
+    """
+    if setup.scenario.control["solver"] != "hqp" or TIP_SLACK not in result.potentials:
+        return {}
+    slack = result.potentials[TIP_SLACK]
+    relaxed = slack > RELAXED_SLACK
+    interval = float(np.median(np.diff(result.t))) if result.t.size > 1 else 0.0
     return {
-        "scenario": scenario.name,
-        "figure": scenario.figure,
-        "potential": scenario.control["potential"] if scenario.avoids else "none",
-        "level": scenario.control["level"],
-        "status": result.status.code,
-        "reason": result.status.reason,
-        "stopped_at": result.status.time,
-        "duration": duration,
-        "steps": result.steps,
-        "rejected_steps": result.rejected_steps,
-        "max_tracking_error": float(errors.max()) if errors.size else None,
-        "rms_tracking_error": float(np.sqrt(np.mean(errors**2))) if errors.size else None,
-        "initial_tracking_error": float(result.tracking_error[0]),
-        "min_clearance": _finite_or_none(min_active),
-        "min_clearance_by_obstacle": {k: float(v) for k, v in minima.items()},
-        "collided": bool(min_active < 0.0),
-        "collided_inactive": sorted(name for name in inactive if minima.get(name, 1.0) < 0.0),
-        "collisions": result.metadata.get("collisions", {}),
-        "joint_limit_margin_min": margin,
-        "joint_range_after_settling": [float(v) for v in np.ptp(result.q[settled], axis=0)]
-        if np.any(settled)
-        else None,
-        "manipulability_min": float(result.manipulability.min()),
-        "manipulability_final": float(result.manipulability[-1]),
-        "wall_time_s": result.wall_time_s,
-    } | _manipulability_reference(setup, result)
+        "tip_relaxation_max": float(result.tracking_error[relaxed].max()) if relaxed.any() else 0.0,
+        "tip_relaxed_duration": float(relaxed.sum()) * interval,
+        "tip_relaxed_from": float(result.t[relaxed][0]) if relaxed.any() else None,
+        "tip_slack_max": float(slack.max()),
+    }
 
 
 def _manipulability_reference(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:

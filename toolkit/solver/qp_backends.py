@@ -129,7 +129,7 @@ class ProxsuiteBackend:
 
     name = "proxsuite"
 
-    def __init__(self, tolerance: float = 1e-10) -> None:
+    def __init__(self, tolerance: float = 1e-7) -> None:
         self._proxqp = _module("proxsuite").proxqp
         self.tolerance = float(tolerance)
 
@@ -140,7 +140,7 @@ class ProxsuiteBackend:
             H=problem.P,
             g=problem.c,
             C=problem.G if m else None,
-            l=np.full(m, -1e30) if m else None,
+            l=np.full(m, -np.inf) if m else None,
             u=problem.h if m else None,
             eps_abs=self.tolerance,
             eps_rel=0.0,
@@ -156,7 +156,7 @@ class OsqpBackend:
 
     name = "osqp"
 
-    def __init__(self, tolerance: float = 1e-10) -> None:
+    def __init__(self, tolerance: float = 1e-6) -> None:
         self._osqp = _module("osqp")
         self._sparse = _module("scipy.sparse")
         self.tolerance = float(tolerance)
