@@ -39,8 +39,10 @@ from toolkit.tasks import (
 )
 from toolkit.trajectories.straight_line import StraightLine, straight_line
 
-#: The record of the tip level's slack in ``result.npz`` (HQP runs) [task units].
+#: The records of the tip level's slack in ``result.npz`` (HQP runs): ‖J q̈ − h‖ [task
+#: units], and that over max(1, ‖h‖) (dimensionless).
 TIP_SLACK = "tip_slack"
+TIP_SLACK_RELATIVE = "tip_slack_relative"
 
 
 @dataclass(frozen=True)
@@ -261,7 +263,11 @@ def _hqp_controller(
     controller = HierarchicalController(
         model, tasks, constraints, control["level"], HierarchicalQP(control["qp"]), scene
     )
-    return controller, [SlackRecord(controller, tasks[0].name, TIP_SLACK), *lower]
+    records = [
+        SlackRecord(controller, tasks[0].name, TIP_SLACK),
+        SlackRecord(controller, tasks[0].name, TIP_SLACK_RELATIVE, relative=True),
+    ]
+    return controller, [*records, *lower]
 
 
 def initial_tip(setup: RunSetup) -> np.ndarray:

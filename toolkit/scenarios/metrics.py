@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from toolkit.analysis.manipulability import maximum_manipulability, maximum_manipulability_at
-from toolkit.scenarios.build import TIP_SLACK, RunSetup
+from toolkit.scenarios.build import TIP_SLACK, TIP_SLACK_RELATIVE, RunSetup
 from toolkit.simulation.result import SimulationResult
 
 #: Tracking metrics ignore the first part of the run (the initial transient).
@@ -75,23 +75,25 @@ def _potential_label(scenario: Any) -> str:
     return str(scenario.control["potential"]) if scenario.avoids else "none"
 
 
-#: The tip counts as relaxed where its level's slack exceeds this [task units: m per time
-#: unit at velocity level, m per time unit² at acceleration level].
-RELAXED_SLACK = 1e-6
+#: The tip counts as relaxed where its level's slack exceeds this fraction of what the level
+#: asks for (‖J x − b‖ / max(1, ‖b‖)); below it the slack is the solver's rounding and
+#: regularisation (measured up to ~1e-6 in the channel runs).
+RELAXED_SLACK = 1e-4
 
 
 def _tip_relaxation(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
     """HQP runs: when and by how much the tip level was relaxed to keep the constraints.
 
     ``tip_relaxation_max`` is the largest tracking error [m] at a recorded sample where the
-    tip level's slack exceeds :data:`RELAXED_SLACK`; ``tip_relaxed_duration`` the time those
-    samples cover [time unit]; ``tip_relaxed_from`` the first of them; ``tip_slack_max`` the
-    largest slack [task units]. Zero (and None) when the tip was never relaxed.
+    tip level's relative slack exceeds :data:`RELAXED_SLACK`; ``tip_relaxed_duration`` the
+    time those samples cover [time unit]; ``tip_relaxed_from`` the first of them;
+    ``tip_slack_max`` the largest slack [task units]. Zero (and None) when the tip was never
+    relaxed.
     """
     if setup.scenario.control["solver"] != "hqp" or TIP_SLACK not in result.potentials:
         return {}
     slack = result.potentials[TIP_SLACK]
-    relaxed = slack > RELAXED_SLACK
+    relaxed = result.potentials[TIP_SLACK_RELATIVE] > RELAXED_SLACK
     interval = float(np.median(np.diff(result.t))) if result.t.size > 1 else 0.0
     return {
         "tip_relaxation_max": float(result.tracking_error[relaxed].max()) if relaxed.any() else 0.0,

@@ -106,22 +106,31 @@ class SlackRecord:
         controller: The HQP controller.
         level: The level whose slack norm is recorded (default: the first task).
         name: The record's name in ``result.npz``.
+        relative: Record ‖slack‖ / max(1, ‖b‖, ‖h‖) instead of ‖slack‖.
     """
 
     #: As a potential of q only its (empty) violations are ever checked.
     variable: Literal["q", "qd"] = "q"
 
     def __init__(
-        self, controller: HierarchicalController, level: str | None = None, name: str = ""
+        self,
+        controller: HierarchicalController,
+        level: str | None = None,
+        name: str = "",
+        relative: bool = False,
     ) -> None:
         self.controller = controller
         self.level = level or controller.tasks[0].name
         self.name = name or f"{self.level}_slack"
+        self.relative = relative
 
     def value(self, state: Configuration) -> float:
-        """‖slack‖ of the level at the controller's last solution [task units]."""
+        """‖slack‖ of the level at the controller's last solution [task units], or relative."""
         solution = self.controller.last_hqp
-        return 0.0 if solution is None else solution.slack(self.level).norm
+        if solution is None:
+            return 0.0
+        slack = solution.slack(self.level)
+        return slack.relative if self.relative else slack.norm
 
     def gradient(self, state: Configuration) -> np.ndarray:
         """A record has no gradient.

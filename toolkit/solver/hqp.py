@@ -145,16 +145,23 @@ class LevelSlack:
         name: The level's name.
         equality: A x − b, per row.
         inequality: max(G x − h, 0), per inequality row (bounds included, after G).
+        scale: max(1, ‖b‖, ‖h‖), the size of what the level asks for.
     """
 
     name: str
     equality: np.ndarray
     inequality: np.ndarray
+    scale: float = 1.0
 
     @property
     def norm(self) -> float:
         """‖(A x − b, max(G x − h, 0))‖, the level's slack."""
         return float(np.sqrt(self.equality @ self.equality + self.inequality @ self.inequality))
+
+    @property
+    def relative(self) -> float:
+        """The slack relative to what the level asks for, ‖slack‖ / max(1, ‖b‖, ‖h‖)."""
+        return self.norm / self.scale
 
 
 @dataclass(frozen=True)
@@ -234,10 +241,9 @@ class HierarchicalQP:
         rows = [level.inequality_rows() for level in levels]
         for level, (G, h) in zip(levels, rows, strict=True):
             if Z.shape[1] > 0:
-                z, solved = self._level(level.A, level.b, G, h, x, Z, held_G, held_h)
+                step, Z, solved = self._level(level.A, level.b, G, h, x, Z, held_G, held_h)
                 solves += solved
-                x = x + Z @ z
-                Z = self._null_space(level.A @ Z, Z)
+                x = x + step
                 # A backend meets the held rows to its own tolerance: hold what it reached,
                 # with room, so that a row is never exactly tight (degenerate) below.
                 held_h = np.maximum(held_h, held_G @ x + self._slack_room(held_h))
@@ -249,7 +255,12 @@ class HierarchicalQP:
             solves += solved
             x = x + Z @ z
         slacks = tuple(
-            LevelSlack(level.name, level.A @ x - level.b, np.maximum(G @ x - h, 0.0))
+            LevelSlack(
+                level.name,
+                level.A @ x - level.b,
+                np.maximum(G @ x - h, 0.0),
+                max(1.0, float(np.linalg.norm(level.b)), float(np.linalg.norm(h))),
+            )
             for level, (G, h) in zip(levels, rows, strict=True)
         )
         return HQPSolution(x, slacks, solves)
@@ -262,14 +273,6 @@ class HierarchicalQP:
     def _feasible(self, G: np.ndarray, h: np.ndarray, x: np.ndarray) -> bool:
         return bool(np.all(G @ x <= h + self._slack_room(h)))
 
-    def _null_space(self, AZ: np.ndarray, Z: np.ndarray) -> np.ndarray:
-        """Z times an orthonormal basis of the null space of A Z."""
-        if AZ.shape[0] == 0:
-            return Z
-        _, sigma, Vt = np.linalg.svd(AZ, full_matrices=True)
-        rank = int(np.sum(sigma > self.rcond * max(float(sigma[0]), np.finfo(float).tiny)))
-        return Z @ Vt[rank:].T
-
     def _level(
         self,
         A: np.ndarray,
@@ -280,8 +283,8 @@ class HierarchicalQP:
         Z: np.ndarray,
         held_G: np.ndarray,
         held_h: np.ndarray,
-    ) -> tuple[np.ndarray, int]:
-        """The step z of one level in the coordinates of Z, and whether a QP was solved."""
+    ) -> tuple[np.ndarray, np.ndarray, int]:
+        """One level: the step in x, the basis Z of what it leaves free, and the QPs solved."""
         r = Z.shape[1]
         AZ = A @ Z
         residual = b - A @ x
@@ -294,10 +297,12 @@ class HierarchicalQP:
             scale = top**2
         else:
             Vt, rank, z, scale = np.eye(r), 0, np.zeros(r), 1.0
-        candidate = x + Z @ z
-        if self._feasible(G, h, candidate) and self._feasible(held_G, held_h, candidate):
-            return z, 0
         unseen = Vt[rank:]
+        free = Z @ unseen.T if rank else Z
+        step = Z @ z
+        candidate = x + step
+        if self._feasible(G, h, candidate) and self._feasible(held_G, held_h, candidate):
+            return step, free, 0
         m = h.size
         P = np.zeros((r + m, r + m))
         P[:r, :r] = AZ.T @ AZ + self.regularization * scale * (unseen.T @ unseen)
@@ -309,7 +314,7 @@ class HierarchicalQP:
             P, c, np.vstack([own, held]), np.concatenate([h - G @ x, held_h - held_G @ x])
         )
         y = self.qp.solve(problem)
-        return y[:r], 1
+        return Z @ y[:r], free, 1
 
     def _smallest(
         self, x: np.ndarray, Z: np.ndarray, held_G: np.ndarray, held_h: np.ndarray

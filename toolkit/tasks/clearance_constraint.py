@@ -29,7 +29,7 @@ The test checks κ against central differences of d along q(t) = q + t q̇ + ½t
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -113,35 +113,44 @@ class ClearanceConstraint:
         gradient = distances.gradient[links, obstacles]
         d = distances.distance[links, obstacles]
         d_dot = gradient @ state.qd
+        motion: dict[int, _LinkMotion] = {}
         kappa = np.array(
-            [self.curvature(state, int(i), int(k)) for i, k in zip(links, obstacles, strict=True)]
+            [
+                self.curvature(state, int(i), int(k), motion)
+                for i, k in zip(links, obstacles, strict=True)
+            ]
         )
         return -gradient, kappa + self.k1 * d_dot + self.k2 * (d - self.d_safe)
 
-    def curvature(self, state: Configuration, link: int, obstacle: int) -> float:
-        """κ = d̈ − (∂d/∂q)q̈ of one pair: its second derivative at q̈ = 0 [m per time unit²]."""
+    def curvature(
+        self,
+        state: Configuration,
+        link: int,
+        obstacle: int,
+        motion: dict[int, _LinkMotion] | None = None,
+    ) -> float:
+        """κ = d̈ − (∂d/∂q)q̈ of one pair: its second derivative at q̈ = 0 [m per time unit²].
+
+        ``motion`` caches each link's motion between the pairs of one state.
+        """
         scene = state.scene
         if scene is None:
             raise InputError("the clearance constraint needs a configuration with a scene")
+        motion = {} if motion is None else motion
+        if link not in motion:
+            motion[link] = _LinkMotion.of(state, link)
+        start, end, origin, velocity, acceleration, omega = motion[link]
         distances = state.distances
         capsule = scene.capsules[link]
         shape = scene.obstacles[obstacle]
-        model = state.model
-        frame = model.link_frame_ids[capsule.joint_id - 1]
         n = distances.normals[link, obstacle]
         p1 = distances.link_points[link, obstacle]
         p2 = distances.obstacle_points[link, obstacle]
-        pose = state.data.oMi[capsule.joint_id]  # the capsule's segment is in its joint's frame
-        start = model.plane.to_plane(pose.rotation @ capsule.start + pose.translation)
-        end = model.plane.to_plane(pose.rotation @ capsule.end + pose.translation)
-        origin = state.frame_position(frame)
         b = p1 - capsule.radius * n
-        J = state.point_jacobian(frame, orientation=True)
-        omega = float(J[2] @ state.qd)
         offset = b - origin
-        v_b = J[:2] @ state.qd + omega * (_R90 @ offset)
+        v_b = velocity + omega * (_R90 @ offset)
         # Planar links: the angular acceleration at q̈ = 0 is zero (J_ω is constant).
-        a_b = state.point_jdot_qdot(frame) - omega**2 * offset
+        a_b = acceleration - omega**2 * offset
         kappa = -float(n @ a_b)
         axis = end - start
         length = float(np.linalg.norm(axis))
@@ -157,6 +166,36 @@ class ClearanceConstraint:
         u = axis / length
         sigma = float(n @ (_R90 @ u))
         return kappa + 2.0 * sigma * omega * float(u @ v_b) - omega**2 * rho
+
+
+class _LinkMotion(NamedTuple):
+    """A link's segment and motion at one state, plane coordinates."""
+
+    start: np.ndarray  # segment start [m]
+    end: np.ndarray  # segment end [m]
+    origin: np.ndarray  # the link frame's origin o [m]
+    velocity: np.ndarray  # J_o q̇ [m per time unit]
+    acceleration: np.ndarray  # J̇_o q̇ [m per time unit²]
+    omega: float  # angular velocity about the normal [rad per time unit]
+
+    @classmethod
+    def of(cls, state: Configuration, link: int) -> _LinkMotion:
+        """The motion of ``link`` (an index into the scene's capsules)."""
+        scene, model = state.scene, state.model
+        if scene is None:
+            raise InputError("the clearance constraint needs a configuration with a scene")
+        capsule = scene.capsules[link]
+        frame = model.link_frame_ids[capsule.joint_id - 1]
+        pose = state.data.oMi[capsule.joint_id]  # the capsule's segment is in its joint's frame
+        J = state.point_jacobian(frame, orientation=True)
+        return cls(
+            model.plane.to_plane(pose.rotation @ capsule.start + pose.translation),
+            model.plane.to_plane(pose.rotation @ capsule.end + pose.translation),
+            state.frame_position(frame),
+            J[:2] @ state.qd,
+            state.point_jdot_qdot(frame),
+            float(J[2] @ state.qd),
+        )
 
 
 def _obstacle_point(shape: Obstacle, witness: np.ndarray) -> np.ndarray | None:
