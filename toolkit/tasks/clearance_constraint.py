@@ -152,20 +152,44 @@ class ClearanceConstraint:
         # Planar links: the angular acceleration at q̈ = 0 is zero (J_ω is constant).
         a_b = acceleration - omega**2 * offset
         kappa = -float(n @ a_b)
-        axis = end - start
-        length = float(np.linalg.norm(axis))
-        along = float((b - start) @ axis) / length**2 if length > 0.0 else 0.0
-        on_cap = length == 0.0 or along <= _AT_END or along >= 1.0 - _AT_END
         point = _obstacle_point(shape, p2)
         if point is None:
             return kappa  # an edge with a fixed normal
         rho = float((point - b) @ n)
-        if on_cap:
+        if _on_cap(start, end, b):
             tangential = v_b - float(n @ v_b) * n
             return kappa + float(tangential @ tangential) / rho
-        u = axis / length
+        axis = end - start
+        u = axis / float(np.linalg.norm(axis))
         sigma = float(n @ (_R90 @ u))
         return kappa + 2.0 * sigma * omega * float(u @ v_b) - omega**2 * rho
+
+    def features(self, state: Configuration, link: int, obstacle: int) -> tuple[str, str]:
+        """Which features the witness points lie on: ("cap" | "side", "edge" | "point")."""
+        scene = state.scene
+        if scene is None:
+            raise InputError("the clearance constraint needs a configuration with a scene")
+        motion = _LinkMotion.of(state, link)
+        distances = state.distances
+        n = distances.normals[link, obstacle]
+        b = distances.link_points[link, obstacle] - scene.capsules[link].radius * n
+        point = _obstacle_point(
+            scene.obstacles[obstacle], distances.obstacle_points[link, obstacle]
+        )
+        return (
+            "cap" if _on_cap(motion.start, motion.end, b) else "side",
+            "edge" if point is None else "point",
+        )
+
+
+def _on_cap(start: np.ndarray, end: np.ndarray, b: np.ndarray) -> bool:
+    """Whether the axis point b is at an end of the segment (start, end)."""
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    if length == 0.0:
+        return True
+    along = float((b - start) @ axis) / length**2
+    return along <= _AT_END or along >= 1.0 - _AT_END
 
 
 class _LinkMotion(NamedTuple):
