@@ -37,6 +37,7 @@ from toolkit.errors import InputError
 from toolkit.obstacles.shapes import Circle, Obstacle
 
 if TYPE_CHECKING:
+    from toolkit.collision.scene import CollisionScene
     from toolkit.kinematics.configuration import Configuration
 
 #: In-plane rotation by +90° about the normal (e1 → e2).
@@ -86,6 +87,7 @@ class ClearanceConstraint:
                 f"clearance constraint watch ({self.watch!r} m) must exceed d_s ({self.d_safe!r} m)"
             )
         self.name = name
+        self._vertex_cache: dict[int, tuple[Obstacle, np.ndarray]] = {}
 
     def _pairs(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """Indices (link, obstacle) of the watched pairs with an active obstacle."""
@@ -113,120 +115,131 @@ class ClearanceConstraint:
         gradient = distances.gradient[links, obstacles]
         d = distances.distance[links, obstacles]
         d_dot = gradient @ state.qd
-        motion: dict[int, _LinkMotion] = {}
-        kappa = np.array(
-            [
-                self.curvature(state, int(i), int(k), motion)
-                for i, k in zip(links, obstacles, strict=True)
-            ]
-        )
+        kappa = self.curvatures(state, links, obstacles)
         return -gradient, kappa + self.k1 * d_dot + self.k2 * (d - self.d_safe)
 
-    def curvature(
-        self,
-        state: Configuration,
-        link: int,
-        obstacle: int,
-        motion: dict[int, _LinkMotion] | None = None,
-    ) -> float:
-        """κ = d̈ − (∂d/∂q)q̈ of one pair: its second derivative at q̈ = 0 [m per time unit²].
+    def curvature(self, state: Configuration, link: int, obstacle: int) -> float:
+        """κ = d̈ − (∂d/∂q)q̈ of one pair: its second derivative at q̈ = 0 [m per time unit²]."""
+        return float(self.curvatures(state, np.array([link]), np.array([obstacle]))[0])
 
-        ``motion`` caches each link's motion between the pairs of one state.
-        """
-        scene = state.scene
-        if scene is None:
-            raise InputError("the clearance constraint needs a configuration with a scene")
-        motion = {} if motion is None else motion
-        if link not in motion:
-            motion[link] = _LinkMotion.of(state, link)
-        start, end, origin, velocity, acceleration, omega = motion[link]
+    def curvatures(
+        self, state: Configuration, links: np.ndarray, obstacles: np.ndarray
+    ) -> np.ndarray:
+        """κ of the pairs (links[i], obstacles[i]) [m per time unit²] (module docstring)."""
+        scene = _scene(state)
+        if links.size == 0:
+            return np.zeros(0)
+        motion = _LinkMotion.of_links(state, np.unique(links))
         distances = state.distances
-        capsule = scene.capsules[link]
-        shape = scene.obstacles[obstacle]
-        n = distances.normals[link, obstacle]
-        p1 = distances.link_points[link, obstacle]
-        p2 = distances.obstacle_points[link, obstacle]
-        b = p1 - capsule.radius * n
-        offset = b - origin
-        v_b = velocity + omega * (_R90 @ offset)
+        n = distances.normals[links, obstacles]
+        radius = np.array([scene.capsules[i].radius for i in links])
+        b = distances.link_points[links, obstacles] - radius[:, None] * n
+        start, end = motion.start[links], motion.end[links]
+        omega = motion.omega[links]
+        offset = b - motion.origin[links]
+        v_b = motion.velocity[links] + omega[:, None] * (offset @ _R90.T)
         # Planar links: the angular acceleration at q̈ = 0 is zero (J_ω is constant).
-        a_b = acceleration - omega**2 * offset
-        kappa = -float(n @ a_b)
-        point = _obstacle_point(shape, p2)
-        if point is None:
-            return kappa  # an edge with a fixed normal
-        rho = float((point - b) @ n)
-        if _on_cap(start, end, b):
-            tangential = v_b - float(n @ v_b) * n
-            return kappa + float(tangential @ tangential) / rho
+        a_b = motion.acceleration[links] - (omega**2)[:, None] * offset
+        kappa = -np.einsum("pi,pi->p", n, a_b)
+        points, is_point = self._obstacle_points(
+            scene, obstacles, distances.obstacle_points[links, obstacles]
+        )
+        rho = np.einsum("pi,pi->p", points - b, n)
+        cap = _on_cap(start, end, b)
+        v_n = np.einsum("pi,pi->p", n, v_b)
+        tangential = np.einsum("pi,pi->p", v_b, v_b) - v_n**2
         axis = end - start
-        u = axis / float(np.linalg.norm(axis))
-        sigma = float(n @ (_R90 @ u))
-        return kappa + 2.0 * sigma * omega * float(u @ v_b) - omega**2 * rho
+        length = np.linalg.norm(axis, axis=1)
+        u = axis / np.where(length > 0.0, length, 1.0)[:, None]
+        sigma = np.einsum("pi,pi->p", n, u @ _R90.T)
+        safe_rho = np.where(is_point, rho, 1.0)
+        cap_term = tangential / safe_rho
+        side_term = 2.0 * sigma * omega * np.einsum("pi,pi->p", u, v_b) - omega**2 * rho
+        return kappa + np.where(is_point, np.where(cap, cap_term, side_term), 0.0)
+
+    def _obstacle_points(
+        self, scene: CollisionScene, obstacles: np.ndarray, witnesses: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Each pair's obstacle point feature (a corner, a circle's centre), and if it has one."""
+        points = np.zeros_like(witnesses)
+        is_point = np.zeros(obstacles.size, dtype=bool)
+        for k in np.unique(obstacles):
+            rows = np.flatnonzero(obstacles == k)
+            shape = scene.obstacles[int(k)]
+            if isinstance(shape, Circle):
+                points[rows] = shape.center
+                is_point[rows] = True
+                continue
+            vertices = self._vertices(shape)
+            gaps = np.linalg.norm(witnesses[rows, None, :] - vertices[None, :, :], axis=2)
+            nearest = np.argmin(gaps, axis=1)
+            at_corner = gaps[np.arange(rows.size), nearest] < _AT_CORNER
+            points[rows] = vertices[nearest]
+            is_point[rows] = at_corner
+        return points, is_point
+
+    def _vertices(self, shape: Obstacle) -> np.ndarray:
+        key = id(shape)
+        if key not in self._vertex_cache:
+            self._vertex_cache[key] = (shape, np.asarray(shape.vertices(), dtype=float))
+        return self._vertex_cache[key][1]
 
     def features(self, state: Configuration, link: int, obstacle: int) -> tuple[str, str]:
         """Which features the witness points lie on: ("cap" | "side", "edge" | "point")."""
-        scene = state.scene
-        if scene is None:
-            raise InputError("the clearance constraint needs a configuration with a scene")
-        motion = _LinkMotion.of(state, link)
+        scene = _scene(state)
+        motion = _LinkMotion.of_links(state, np.array([link]))
         distances = state.distances
         n = distances.normals[link, obstacle]
         b = distances.link_points[link, obstacle] - scene.capsules[link].radius * n
-        point = _obstacle_point(
-            scene.obstacles[obstacle], distances.obstacle_points[link, obstacle]
+        _, is_point = self._obstacle_points(
+            scene, np.array([obstacle]), distances.obstacle_points[link, obstacle][None, :]
         )
-        return (
-            "cap" if _on_cap(motion.start, motion.end, b) else "side",
-            "edge" if point is None else "point",
-        )
+        cap = _on_cap(motion.start[[link]], motion.end[[link]], b[None, :])
+        return ("cap" if cap[0] else "side", "point" if is_point[0] else "edge")
 
 
-def _on_cap(start: np.ndarray, end: np.ndarray, b: np.ndarray) -> bool:
-    """Whether the axis point b is at an end of the segment (start, end)."""
+def _scene(state: Configuration) -> CollisionScene:
+    if state.scene is None:
+        raise InputError("the clearance constraint needs a configuration with a scene")
+    return state.scene
+
+
+def _on_cap(start: np.ndarray, end: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Whether each axis point b[i] is at an end of its segment (start[i], end[i])."""
     axis = end - start
-    length = float(np.linalg.norm(axis))
-    if length == 0.0:
-        return True
-    along = float((b - start) @ axis) / length**2
-    return along <= _AT_END or along >= 1.0 - _AT_END
+    length2 = np.einsum("pi,pi->p", axis, axis)
+    along = np.einsum("pi,pi->p", b - start, axis) / np.where(length2 > 0.0, length2, 1.0)
+    return (length2 == 0.0) | (along <= _AT_END) | (along >= 1.0 - _AT_END)
 
 
 class _LinkMotion(NamedTuple):
-    """A link's segment and motion at one state, plane coordinates."""
+    """Every link's segment and motion at one state, plane coordinates, indexed by link."""
 
-    start: np.ndarray  # segment start [m]
-    end: np.ndarray  # segment end [m]
-    origin: np.ndarray  # the link frame's origin o [m]
-    velocity: np.ndarray  # J_o q̇ [m per time unit]
-    acceleration: np.ndarray  # J̇_o q̇ [m per time unit²]
-    omega: float  # angular velocity about the normal [rad per time unit]
+    start: np.ndarray  # (L, 2) segment start [m]
+    end: np.ndarray  # (L, 2) segment end [m]
+    origin: np.ndarray  # (L, 2) the link frame's origin o [m]
+    velocity: np.ndarray  # (L, 2) J_o q̇ [m per time unit]
+    acceleration: np.ndarray  # (L, 2) J̇_o q̇ [m per time unit²]
+    omega: np.ndarray  # (L,) angular velocity about the normal [rad per time unit]
 
     @classmethod
-    def of(cls, state: Configuration, link: int) -> _LinkMotion:
-        """The motion of ``link`` (an index into the scene's capsules)."""
-        scene, model = state.scene, state.model
-        if scene is None:
-            raise InputError("the clearance constraint needs a configuration with a scene")
-        capsule = scene.capsules[link]
-        frame = model.link_frame_ids[capsule.joint_id - 1]
-        pose = state.data.oMi[capsule.joint_id]  # the capsule's segment is in its joint's frame
-        J = state.point_jacobian(frame, orientation=True)
-        return cls(
-            model.plane.to_plane(pose.rotation @ capsule.start + pose.translation),
-            model.plane.to_plane(pose.rotation @ capsule.end + pose.translation),
-            state.frame_position(frame),
-            J[:2] @ state.qd,
-            state.point_jdot_qdot(frame),
-            float(J[2] @ state.qd),
-        )
-
-
-def _obstacle_point(shape: Obstacle, witness: np.ndarray) -> np.ndarray | None:
-    """The obstacle's point feature at ``witness`` (a corner or a circle's centre), or None."""
-    if isinstance(shape, Circle):
-        return np.asarray(shape.center, dtype=float)
-    vertices = shape.vertices()
-    gaps = np.linalg.norm(vertices - witness, axis=1)
-    nearest = int(np.argmin(gaps))
-    return vertices[nearest] if gaps[nearest] < _AT_CORNER else None
+    def of_links(cls, state: Configuration, links: np.ndarray) -> _LinkMotion:
+        """The motion of ``links`` (indices into the scene's capsules); other rows are zero."""
+        scene, model = _scene(state), state.model
+        count = len(scene.capsules)
+        zeros = [np.zeros((count, 2)) for _ in range(5)]
+        motion = cls(zeros[0], zeros[1], zeros[2], zeros[3], zeros[4], np.zeros(count))
+        for link in links:
+            capsule = scene.capsules[int(link)]
+            frame = model.link_frame_ids[capsule.joint_id - 1]
+            pose = state.data.oMi[capsule.joint_id]  # the segment is in its joint's frame
+            J = state.point_jacobian(frame, orientation=True)
+            motion.start[link] = model.plane.to_plane(
+                pose.rotation @ capsule.start + pose.translation
+            )
+            motion.end[link] = model.plane.to_plane(pose.rotation @ capsule.end + pose.translation)
+            motion.origin[link] = state.frame_position(frame)
+            motion.velocity[link] = J[:2] @ state.qd
+            motion.acceleration[link] = state.point_jdot_qdot(frame)
+            motion.omega[link] = J[2] @ state.qd
+        return motion
