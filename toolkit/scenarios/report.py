@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from toolkit.io_utils import write_text_atomic
+from toolkit.scenarios.hqp_variants import LABEL as HQP
+from toolkit.scenarios.hqp_variants import comparison_section, hqp_plan, hqp_variant
 from toolkit.scenarios.registry import load_scenario, shipped_names
 from toolkit.scenarios.runner import run_scenario
 
@@ -41,7 +43,10 @@ def plan() -> list[tuple[str, str]]:
 def _run(job: tuple[str, str, str]) -> ReportRow:
     name, potential, out = job
     folder = Path(out) / "runs" / f"{name}-{potential}"
-    outcome = run_scenario(name, folder, None if potential == "none" else potential)
+    if potential == HQP:
+        outcome = run_scenario(hqp_variant(name), folder)
+    else:
+        outcome = run_scenario(name, folder, None if potential == "none" else potential)
     scenario = outcome.setup.scenario
     return ReportRow(
         name, potential, f"runs/{name}-{potential}", scenario.claim, scenario.notes, outcome.metrics
@@ -52,7 +57,7 @@ def run_all(
     out: Path, jobs: int = 2, progress: Callable[[int, int, ReportRow], None] | None = None
 ) -> list[ReportRow]:
     """Run every pair of :func:`plan` (in ``jobs`` processes) and write the report."""
-    pairs = plan()
+    pairs = plan() + hqp_plan()
     work = [(name, potential, str(out)) for name, potential in pairs]
     rows: list[ReportRow] = []
     start = time.perf_counter()
@@ -167,6 +172,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
                 + "."
             )
         lines.append("")
+    lines += comparison_section(rows)
     lines += ["## Runs", ""]
     for r in rows:
         lines += [
