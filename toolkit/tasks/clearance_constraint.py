@@ -224,22 +224,33 @@ class _LinkMotion(NamedTuple):
 
     @classmethod
     def of_links(cls, state: Configuration, links: np.ndarray) -> _LinkMotion:
-        """The motion of ``links`` (indices into the scene's capsules); other rows are zero."""
-        scene, model = _scene(state), state.model
+        """The motion of ``links`` (indices into the scene's capsules); other rows are zero.
+
+        Read from Pinocchio's forward kinematics at (q, q̇, q̈ = 0): each joint's placement,
+        spatial velocity v and acceleration a (local frame); the origin's classical
+        acceleration is R(a_lin + ω × v_lin).
+        """
+        scene, model, data = _scene(state), state.model, state.data
         count = len(scene.capsules)
+        joints = [scene.capsules[int(link)].joint_id for link in links]
+        rotation = np.array([data.oMi[j].rotation for j in joints])
+        translation = np.array([data.oMi[j].translation for j in joints])
+        linear = np.array([data.v[j].linear for j in joints])
+        angular = np.array([data.v[j].angular for j in joints])
+        accel = np.array([data.a[j].linear for j in joints])
+        segment_start = np.array([scene.capsules[int(link)].start for link in links])
+        segment_end = np.array([scene.capsules[int(link)].end for link in links])
+        basis, normal = model.plane.basis, model.plane.normal
+
+        def world(local: np.ndarray) -> np.ndarray:
+            return np.einsum("lij,lj->li", rotation, local)
+
         zeros = [np.zeros((count, 2)) for _ in range(5)]
         motion = cls(zeros[0], zeros[1], zeros[2], zeros[3], zeros[4], np.zeros(count))
-        for link in links:
-            capsule = scene.capsules[int(link)]
-            frame = model.link_frame_ids[capsule.joint_id - 1]
-            pose = state.data.oMi[capsule.joint_id]  # the segment is in its joint's frame
-            J = state.point_jacobian(frame, orientation=True)
-            motion.start[link] = model.plane.to_plane(
-                pose.rotation @ capsule.start + pose.translation
-            )
-            motion.end[link] = model.plane.to_plane(pose.rotation @ capsule.end + pose.translation)
-            motion.origin[link] = state.frame_position(frame)
-            motion.velocity[link] = J[:2] @ state.qd
-            motion.acceleration[link] = state.point_jdot_qdot(frame)
-            motion.omega[link] = J[2] @ state.qd
+        motion.start[links] = (world(segment_start) + translation) @ basis
+        motion.end[links] = (world(segment_end) + translation) @ basis
+        motion.origin[links] = translation @ basis
+        motion.velocity[links] = world(linear) @ basis
+        motion.acceleration[links] = world(accel + np.cross(angular, linear)) @ basis
+        motion.omega[links] = world(angular) @ normal
         return motion
