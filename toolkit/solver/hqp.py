@@ -124,6 +124,8 @@ class HQPLevel:
 
     def inequality_rows(self) -> tuple[np.ndarray, np.ndarray]:
         """G and h with the finite bounds appended as rows (x ≤ u and −x ≤ −l)."""
+        if self.lower is None and self.upper is None:
+            return self.G, self.h
         rows, limits = [self.G], [self.h]
         eye = np.eye(self.n)
         if self.upper is not None:
@@ -271,6 +273,8 @@ class HierarchicalQP:
         return self.tolerance * np.maximum(1.0, np.abs(h))
 
     def _feasible(self, G: np.ndarray, h: np.ndarray, x: np.ndarray) -> bool:
+        if h.size == 0:
+            return True
         return bool(np.all(G @ x <= h + self._slack_room(h)))
 
     def _level(
