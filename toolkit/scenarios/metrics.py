@@ -9,6 +9,7 @@ import numpy as np
 
 from toolkit.analysis.manipulability import maximum_manipulability, maximum_manipulability_at
 from toolkit.scenarios.build import TIP_SLACK, TIP_SLACK_RELATIVE, RunSetup
+from toolkit.scenarios.schema import Scenario
 from toolkit.simulation.result import SimulationResult
 
 #: Tracking metrics ignore the first part of the run (the initial transient).
@@ -35,40 +36,41 @@ def compute_metrics(setup: RunSetup, result: SimulationResult) -> dict[str, Any]
     inactive = [o.name for o in setup.obstacles if not o.active]
     min_active = min((minima[name] for name in active), default=math.inf)
     margin = float(np.min(setup.q_max[None, :] - np.abs(result.q)))
-    return (
-        {
-            "scenario": scenario.name,
-            "figure": scenario.figure,
-            "potential": _potential_label(scenario),
-            "level": scenario.control["level"],
-            "status": result.status.code,
-            "reason": result.status.reason,
-            "stopped_at": result.status.time,
-            "duration": duration,
-            "steps": result.steps,
-            "rejected_steps": result.rejected_steps,
-            "max_tracking_error": float(errors.max()) if errors.size else None,
-            "rms_tracking_error": float(np.sqrt(np.mean(errors**2))) if errors.size else None,
-            "initial_tracking_error": float(result.tracking_error[0]),
-            "min_clearance": _finite_or_none(min_active),
-            "min_clearance_by_obstacle": {k: float(v) for k, v in minima.items()},
-            "collided": bool(min_active < 0.0),
-            "collided_inactive": sorted(name for name in inactive if minima.get(name, 1.0) < 0.0),
-            "collisions": result.metadata.get("collisions", {}),
-            "joint_limit_margin_min": margin,
-            "joint_range_after_settling": [float(v) for v in np.ptp(result.q[settled], axis=0)]
-            if np.any(settled)
-            else None,
-            "manipulability_min": float(result.manipulability.min()),
-            "manipulability_final": float(result.manipulability[-1]),
-            "wall_time_s": result.wall_time_s,
-        }
-        | _manipulability_reference(setup, result)
-        | _tip_relaxation(setup, result)
-    )
+    return {
+        "scenario": scenario.name,
+        "figure": scenario.figure,
+        "potential": _potential_label(scenario),
+        "level": scenario.control["level"],
+        "status": result.status.code,
+        "reason": result.status.reason,
+        "stopped_at": result.status.time,
+        "duration": duration,
+        "steps": result.steps,
+        "rejected_steps": result.rejected_steps,
+        "max_tracking_error": float(errors.max()) if errors.size else None,
+        "rms_tracking_error": float(np.sqrt(np.mean(errors**2))) if errors.size else None,
+        "initial_tracking_error": float(result.tracking_error[0]),
+        "min_clearance": _finite_or_none(min_active),
+        "min_clearance_by_obstacle": {k: float(v) for k, v in minima.items()},
+        "collided": bool(min_active < 0.0),
+        "collided_inactive": sorted(name for name in inactive if minima.get(name, 1.0) < 0.0),
+        "collisions": result.metadata.get("collisions", {}),
+        "joint_limit_margin_min": margin,
+        "joint_range_after_settling": [float(v) for v in np.ptp(result.q[settled], axis=0)]
+        if np.any(settled)
+        else None,
+        "manipulability_min": float(result.manipulability.min()),
+        "manipulability_final": float(result.manipulability[-1]),
+        "wall_time_s": result.wall_time_s,
+    } | _references(setup, result)
 
 
-def _potential_label(scenario: Any) -> str:
+def _references(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
+    """The keys only some runs have: manipulability references, tip relaxation (HQP)."""
+    return _manipulability_reference(setup, result) | _tip_relaxation(setup, result)
+
+
+def _potential_label(scenario: Scenario) -> str:
     """What keeps the arm off the obstacles: a potential's name, "hqp" or "none"."""
     if scenario.control["solver"] == "hqp":
         return "hqp"
