@@ -124,3 +124,42 @@ def test_defaults_of_the_hqp_keys():
     control = scenario.control
     assert (control["d_s"], control["d_watch"], control["qp"]) == (0.01, 0.3, "quadprog")
     assert (control["gamma"], control["k1"], control["k2"]) == (20.0, 200.0, 10000.0)
+
+
+def test_the_report_puts_potentials_and_hqp_side_by_side():
+    from toolkit.scenarios.report import ReportRow, render
+
+    def metrics(clearance, time):
+        return {
+            "status": "completed",
+            "min_clearance": clearance,
+            "collided": clearance < 0,
+            "max_tracking_error": 1e-5,
+            "manipulability_min": 0.5,
+            "manipulability_final": 0.6,
+            "joint_range_after_settling": [0.5, 1.0],
+            "wall_time_s": time,
+            "steps": 2000,
+            "reproduced": clearance > 0,
+            "verdict": "as claimed",
+            "figure": "5.12",
+            "collided_inactive": [],
+            "joint_limit_margin_min": 1.0,
+            "collisions": {},
+            "reason": "",
+        }
+
+    rows = [
+        ReportRow("fig5_12", "thesis", "runs/a", "", "", metrics(-0.02, 10.0)),
+        ReportRow("fig5_12", "clearance", "runs/b", "", "", metrics(0.012, 10.0)),
+        ReportRow(
+            "fig5_12", "hqp", "runs/c", "", "", metrics(0.01, 20.0) | {"tip_relaxation_max": 0.0}
+        ),
+    ]
+    text = render(rows, 1.0, 1)
+    assert "## Potentials and the hierarchical QP side by side" in text
+    assert (
+        "| fig5_12 | hqp | completed | 10.00 | no | 0.01 | 0.500 / 0.600 | 57 | 10.00 | 0.00 |"
+        in text
+    )
+    assert "| fig5_12 | thesis | completed | -20.00 | yes |" in text
