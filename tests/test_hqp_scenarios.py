@@ -163,3 +163,22 @@ def test_the_report_puts_potentials_and_hqp_side_by_side():
         in text
     )
     assert "| fig5_12 | thesis | completed | -20.00 | yes |" in text
+
+
+def test_velocity_level_clearance_holds_on_the_blocked_line():
+    """At velocity level, ḋ ≥ −γ(d − d_s) keeps every link off the obstacle on the line."""
+    from dataclasses import replace
+
+    scenario = load_scenario(hqp_variant("blocked_line"))
+    scenario = replace(
+        scenario,
+        trajectory=dict(scenario.trajectory, duration=2.0),
+        control=dict(scenario.control, level="velocity", gamma=20.0),
+        sim=dict(scenario.sim, samples=100),
+    )
+    setup = build(scenario)
+    result = setup.simulator.run(setup.q0)
+    assert result.status.code == "completed", result.status
+    metrics = compute_metrics(setup, result)
+    assert metrics["min_clearance"] > 0.0 and metrics["tip_relaxation_max"] > 0.05
+    assert np.all(_true_clearance(setup, result.q) > 0.0)
