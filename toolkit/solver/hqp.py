@@ -13,7 +13,7 @@ The held equalities are eliminated: x = x₀ + Z z with Z an orthonormal basis o
 space of every higher level's equality rows, so each level's QP is in (z, w) only, and the
 range/null split of A_k Z (by SVD) tells which directions the level's cost sees. A direction
 the cost does not see is regularised by a tiny weight (``regularization``) so that the QP is
-strictly convex; it never changes the level's optimal slack by more than that weight.
+strictly convex; it moves the level's optimal slack only to the order of that weight.
 
 Where the unconstrained least-squares step (A_k Z)⁺(b_k − A_k x₀) already satisfies every
 inequality row of this and the higher levels it is the level's optimum, and no QP is solved.
