@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -167,21 +168,20 @@ def build(scenario: Scenario) -> RunSetup:
     tasks: list[Task] = [
         TipPositionTask(trajectory, gain=control["gain"], c1=control["c1"], c2=control["c2"])
     ]
-    controller: TaskPriorityController
-    if control["solver"] == "hqp":
-        controller, potentials = _hqp_controller(scenario, model, scene, tasks, q_max)
-    elif control["level"] == "acceleration":
+    if control["level"] == "acceleration":
         tasks.append(PotentialTask(potentials, [Dissipation(control["k_d"])]))
     elif potentials:
         tasks.append(PotentialTask(potentials, gain=1.0))
-    if control["solver"] != "hqp":
-        first = (
-            DampedPseudoInverse(control["damping_epsilon"], control["damping_max"])
-            if "damping_epsilon" in control and "damping_max" in control
-            else None
-        )
-        solver = PrioritySolver(control["solver"], inverse=PseudoInverse(), first_inverse=first)
-        controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
+    first = (
+        DampedPseudoInverse(control["damping_epsilon"], control["damping_max"])
+        if "damping_epsilon" in control and "damping_max" in control
+        else None
+    )
+    strategy: Any = "exact" if control["solver"] == "hqp" else control["solver"]  # hqp: see below
+    solver = PrioritySolver(strategy, inverse=PseudoInverse(), first_inverse=first)
+    controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
+    if control["solver"] == "hqp":
+        controller, potentials = _hqp_controller(scenario, model, scene, tasks[0], q_max)
     sim = scenario.sim
     settings = SimulationSettings(
         duration=scenario.trajectory["duration"],
@@ -222,7 +222,7 @@ def _hqp_controller(
     scenario: Scenario,
     model: PlanarModel,
     scene: CollisionScene,
-    tasks: list[Task],
+    tip: Task,
     q_max: np.ndarray,
 ) -> tuple[TaskPriorityController, list[Potential]]:
     """The hierarchical-QP controller: clearance and joint limits above the tip task.
@@ -232,6 +232,7 @@ def _hqp_controller(
     damped free dynamics at acceleration level, and p = −w with "manipulability".
     """
     control, n = scenario.control, model.dof
+    tasks = [tip]
     constraints: list[Constraint] = []
     if "obstacles" in control["secondary"]:
         constraints.append(
