@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 
 from toolkit.analysis.manipulability import maximum_manipulability, maximum_manipulability_at
-from toolkit.scenarios.build import RunSetup
+from toolkit.scenarios.build import TIP_SLACK, TIP_SLACK_RELATIVE, RunSetup
+from toolkit.scenarios.schema import Scenario
 from toolkit.simulation.result import SimulationResult
 
 #: Tracking metrics ignore the first part of the run (the initial transient).
@@ -38,7 +39,7 @@ def compute_metrics(setup: RunSetup, result: SimulationResult) -> dict[str, Any]
     return {
         "scenario": scenario.name,
         "figure": scenario.figure,
-        "potential": scenario.control["potential"] if scenario.avoids else "none",
+        "potential": _potential_label(scenario),
         "level": scenario.control["level"],
         "status": result.status.code,
         "reason": result.status.reason,
@@ -61,7 +62,47 @@ def compute_metrics(setup: RunSetup, result: SimulationResult) -> dict[str, Any]
         "manipulability_min": float(result.manipulability.min()),
         "manipulability_final": float(result.manipulability[-1]),
         "wall_time_s": result.wall_time_s,
-    } | _manipulability_reference(setup, result)
+    } | _references(setup, result)
+
+
+def _references(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
+    """The keys only some runs have: manipulability references, tip relaxation (HQP)."""
+    return _manipulability_reference(setup, result) | _tip_relaxation(setup, result)
+
+
+def _potential_label(scenario: Scenario) -> str:
+    """What keeps the arm off the obstacles: a potential's name, "hqp" or "none"."""
+    if scenario.control["solver"] == "hqp":
+        return "hqp"
+    return str(scenario.control["potential"]) if scenario.avoids else "none"
+
+
+#: The tip counts as relaxed where its level's slack exceeds this fraction of what the level
+#: asks for (‖J x − b‖ / max(1, ‖b‖)); below it the slack is the solver's rounding and
+#: regularisation (measured up to ~1e-6 in the channel runs).
+RELAXED_SLACK = 1e-4
+
+
+def _tip_relaxation(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:
+    """HQP runs: when and by how much the tip level was relaxed to keep the constraints.
+
+    ``tip_relaxation_max`` is the largest tracking error [m] at a recorded sample where the
+    tip level's relative slack exceeds :data:`RELAXED_SLACK`; ``tip_relaxed_duration`` the
+    time those samples cover [time unit]; ``tip_relaxed_from`` the first of them;
+    ``tip_slack_max`` the largest slack [task units]. Zero (and None) when the tip was never
+    relaxed.
+    """
+    if setup.scenario.control["solver"] != "hqp" or TIP_SLACK not in result.potentials:
+        return {}
+    slack = result.potentials[TIP_SLACK]
+    relaxed = result.potentials[TIP_SLACK_RELATIVE] > RELAXED_SLACK
+    interval = float(np.median(np.diff(result.t))) if result.t.size > 1 else 0.0
+    return {
+        "tip_relaxation_max": float(result.tracking_error[relaxed].max()) if relaxed.any() else 0.0,
+        "tip_relaxed_duration": float(relaxed.sum()) * interval,
+        "tip_relaxed_from": float(result.t[relaxed][0]) if relaxed.any() else None,
+        "tip_slack_max": float(slack.max()),
+    }
 
 
 def _manipulability_reference(setup: RunSetup, result: SimulationResult) -> dict[str, Any]:

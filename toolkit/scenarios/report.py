@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from toolkit.outputs import check_file, check_folder, write_file
+from toolkit.scenarios.hqp_variants import LABEL as HQP
+from toolkit.scenarios.hqp_variants import comparison_section, hqp_plan, hqp_variant
 from toolkit.scenarios.labels import potential_label, time_unit
 from toolkit.scenarios.registry import load_scenario, shipped_names
 
@@ -59,7 +61,12 @@ def _run(job: tuple[str, str, str, bool]) -> ReportRow:
 
     name, potential, out, force = job
     folder = Path(out) / "runs" / f"{name}-{potential}"
-    outcome = run_scenario(name, folder, None if potential == "none" else potential, force=force)
+    if potential == HQP:
+        outcome = run_scenario(hqp_variant(name), folder, force=force)
+    else:
+        outcome = run_scenario(
+            name, folder, None if potential == "none" else potential, force=force
+        )
     scenario = outcome.setup.scenario
     return ReportRow(
         name,
@@ -86,7 +93,7 @@ def run_all(
     """
     from toolkit.scenarios.runner import RUN_FILES
 
-    pairs = plan()
+    pairs = plan() + hqp_plan()
     check_file(Path(out).resolve() / "REPORT.md", force)
     for name, potential in pairs:
         check_folder(Path(out).resolve() / "runs" / f"{name}-{potential}", force, RUN_FILES)
@@ -224,6 +231,7 @@ def render(rows: list[ReportRow], seconds: float, jobs: int) -> str:
                 + "."
             )
         lines.append("")
+    lines += comparison_section(rows)
     lines += ["## Runs", ""]
     for r in rows:
         lines += [
