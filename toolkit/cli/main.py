@@ -18,6 +18,7 @@ from toolkit.cli import (  # one module per command
     inspect_cmd,
     list_cmd,
     run_cmd,
+    sweep_cmd,
     urdf_cmd,
     validate_cmd,
     view_cmd,
@@ -27,7 +28,17 @@ from toolkit.errors import ToolkitError
 #: Exit status of a failure the toolkit reports (bad input, bad file).
 EXIT_FAILURE = 2
 
-COMMANDS = (bench_cmd, demo_cmd, inspect_cmd, list_cmd, run_cmd, urdf_cmd, validate_cmd, view_cmd)
+COMMANDS = (
+    bench_cmd,
+    demo_cmd,
+    inspect_cmd,
+    list_cmd,
+    run_cmd,
+    sweep_cmd,
+    urdf_cmd,
+    validate_cmd,
+    view_cmd,
+)
 
 
 class _OneLineParser(argparse.ArgumentParser):

@@ -234,6 +234,18 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         raise ScenarioError(f"{source}: {error}") from None
 
 
+def parse_mapping(data: dict[str, Any], source: str = "<mapping>") -> Scenario:
+    """Check a scenario already read from TOML (a mapping), as :func:`parse_scenario` does.
+
+    Raises:
+        ScenarioError: Unknown keys, wrong types or lengths.
+    """
+    try:
+        return _parse(data, source)
+    except ScenarioError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+
+
 def _hits(data: dict[str, Any], obstacles: tuple[ObstacleSpec, ...]) -> tuple[str, ...]:
     """``expect_hits``: inactive obstacles the thesis says the links cross."""
     hits = data.get("expect_hits", [])

@@ -1,0 +1,91 @@
+"""The one pure function a sweep maps over its variants: a resolved scenario → a record.
+
+It runs the layers the ``run`` command runs (``build``, the simulator, ``compute_metrics``,
+``verdict``) and returns the metrics instead of writing them; with a staging folder it also
+writes the run's files there, and nowhere else.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from toolkit.errors import ToolkitError
+from toolkit.io_utils import write_bytes_atomic, write_text_atomic
+from toolkit.scenarios.build import RunSetup, build
+from toolkit.scenarios.figures import arm_figure, timeseries_figure
+from toolkit.scenarios.metrics import compute_metrics, verdict
+from toolkit.scenarios.schema import Scenario
+from toolkit.simulation.result import SimulationResult
+from toolkit.viewer.export import export_animation
+
+_LOG = logging.getLogger(__name__)
+
+#: Status of a variant the scenario checks refused (a value out of its domain).
+INVALID = "invalid"
+#: Status of a variant whose run raised an unexpected exception (a bug, reported, not fatal).
+ERROR = "error"
+
+
+def _json_ready(value: Any) -> Any:
+    """The value as JSON gives it back (tuples → lists, numpy scalars → floats)."""
+    return json.loads(json.dumps(value, default=float))
+
+
+def _write_run(
+    setup: RunSetup, result: SimulationResult, metrics: dict[str, Any], folder: Path
+) -> None:
+    """The files ``run`` writes, into ``folder``."""
+    result.save(folder / "result.npz")
+    write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+    write_bytes_atomic(folder / "arm.png", arm_figure(setup, result))
+    write_bytes_atomic(folder / "timeseries.png", timeseries_figure(setup, result))
+    export_animation(
+        setup.model,
+        result,
+        folder / "animation.html",
+        setup.obstacles,
+        title=f"{setup.scenario.name} ({metrics['potential']})",
+    )
+
+
+def run_variant(scenario: Scenario, identity: str, staging: str | None = None) -> dict[str, Any]:
+    """Simulate one variant and return its record; never raises for a failing variant.
+
+    Args:
+        scenario: The resolved, checked scenario.
+        identity: The variant's hash (names its staging folder).
+        staging: With ``--keep-runs``: a folder in which this call makes a folder of its own
+            for the run's files; ``None`` writes nothing.
+
+    Returns:
+        ``{"identity", "status", "reason", "metrics", "elapsed_s", "folder"}``: the status is
+        the simulation's (``completed``, ``blow_up``, ``barrier_crossed``, …), or
+        :data:`INVALID` (a value the build or the initial state refused), or :data:`ERROR`;
+        ``metrics`` is ``metrics.json`` of the run (empty when it did not run);
+        ``elapsed_s`` the call's own time [s]; ``folder`` the staging folder or ``None``.
+    """
+    start = time.perf_counter()
+    record: dict[str, Any] = {"identity": identity, "metrics": {}, "folder": None}
+    try:
+        setup = build(scenario)
+        result = setup.simulator.run(setup.q0, setup.qd0, metadata={"scenario": scenario.name})
+        metrics = compute_metrics(setup, result)
+        metrics["reproduced"], metrics["verdict"] = verdict(setup, metrics)
+        record["metrics"] = _json_ready(metrics)
+        record["status"], record["reason"] = metrics["status"], metrics["reason"]
+        if staging is not None:
+            folder = Path(tempfile.mkdtemp(prefix=f"{identity}.", dir=staging))
+            _write_run(setup, result, record["metrics"], folder)
+            record["folder"] = str(folder)
+    except ToolkitError as error:
+        record["status"], record["reason"] = INVALID, str(error)
+    except Exception as error:  # a bug in one variant must not end the sweep
+        _LOG.exception("variant %s raised", identity)
+        record["status"], record["reason"] = ERROR, f"{type(error).__name__}: {error}"
+    record["elapsed_s"] = time.perf_counter() - start
+    return record

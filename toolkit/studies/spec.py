@@ -1,0 +1,383 @@
+"""Sweep files (TOML): a base scenario, fixed overrides and axes, read strictly.
+
+A sweep file names its base scenario and the scenario keys it varies::
+
+    name = "fig5_12_k_o"
+    scenario = "fig5_12"          # a shipped scenario, or a path (relative to this file)
+    combine = "grid"              # "grid" (every combination) or "zip" (axes side by side)
+    metric = "min_clearance"      # the metric the figures plot (a key of metrics.json)
+
+    [set]                         # fixed overrides, applied before the axes
+    "control.potential" = "thesis"
+
+    [[axis]]
+    key = "control.k_o"           # a dotted path; integers index lists: "obstacles.0.center.1"
+    logspace = [-3, 3, 7]         # or values = [...], linspace = [from, to, count],
+                                  # random = {low = .., high = .., count = .., seed = ..}
+
+Every error names the key and says what would be valid, as for scenario files.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from toolkit.errors import InputError
+from toolkit.scenarios.registry import shipped_names
+from toolkit.scenarios.schema import ScenarioError, parse_mapping
+
+
+class SweepError(InputError):
+    """A sweep file that cannot be used; the message names the key."""
+
+
+_TOP = {"name", "description", "scenario", "combine", "metric", "set", "axis"}
+_GENERATORS = ("values", "logspace", "linspace", "random")
+_RANDOM = {"low", "high", "count", "seed"}
+#: Largest number of values one axis may generate, and of variants one sweep may have.
+MAX_VALUES = 10_000
+MAX_VARIANTS = 100_000
+
+#: One step of a key: a table key or a list index.
+PathStep = str | int
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One ``[[axis]]``: a scenario key and the values it takes.
+
+    Attributes:
+        key: The dotted key as written (``"control.k_o"``), also the table's column name.
+        path: The key split into table keys and list indices.
+        values: The values, in order.
+        scale: ``"log"`` for ``logspace``, ``"linear"`` for ``linspace``/``random``,
+            ``"values"`` for a list (the figures' x scale).
+    """
+
+    key: str
+    path: tuple[PathStep, ...]
+    values: tuple[Any, ...]
+    scale: str
+
+    @property
+    def numeric(self) -> bool:
+        """Whether every value is a (non-boolean) number."""
+        return all(_is_number(v) for v in self.values)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A checked sweep file.
+
+    Attributes:
+        name: The sweep's name (default: the file's stem).
+        description: Free text.
+        source: Where the sweep came from (a path, or a shipped file's name).
+        scenario_source: The base scenario's source, as scenario errors name it.
+        base: The base scenario as read from its TOML file (a mapping, not yet checked).
+        overrides: ``[set]``: fixed (path, value) pairs applied before the axes.
+        axes: The axes, in file order.
+        combine: ``"grid"`` or ``"zip"``.
+        metric: The metric the figures plot.
+    """
+
+    name: str
+    description: str
+    source: str
+    scenario_source: str
+    base: dict[str, Any]
+    overrides: tuple[tuple[str, tuple[PathStep, ...], Any], ...]
+    axes: tuple[Axis, ...]
+    combine: str
+    metric: str
+
+    def combinations(self) -> list[tuple[Any, ...]]:
+        """The axis values of every variant, one tuple per variant (first axis slowest)."""
+        columns = [axis.values for axis in self.axes]
+        if self.combine == "zip":
+            return list(zip(*columns, strict=True))
+        return list(itertools.product(*columns))
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def split_key(key: Any, where: str) -> tuple[PathStep, ...]:
+    """``"obstacles.0.center"`` → ``("obstacles", 0, "center")``.
+
+    Raises:
+        SweepError: Not a non-empty dotted string.
+    """
+    if not isinstance(key, str) or not key or any(not part for part in key.split(".")):
+        raise SweepError(
+            f"{where} must be a dotted scenario key such as 'control.k_o', got {key!r}"
+        )
+    return tuple(int(part) if part.isdigit() else part for part in key.split("."))
+
+
+def check_path(base: dict[str, Any], path: tuple[PathStep, ...], key: str, where: str) -> None:
+    """Check that ``path`` leads into ``base``: every step but the last must exist.
+
+    The last step may name a table key the base file leaves out (its default applies);
+    a list index must always exist.
+
+    Raises:
+        SweepError: A step that does not exist, naming what does.
+    """
+    node: Any = base
+    for depth, step in enumerate(path):
+        last = depth == len(path) - 1
+        at = ".".join(str(s) for s in path[:depth]) or "the scenario"
+        if isinstance(node, dict):
+            if isinstance(step, int):
+                raise SweepError(f"{where} '{key}': {at} is a table; {step} is not one of its keys")
+            if step not in node and not last:
+                valid = ", ".join(sorted(node)) or "none"
+                raise SweepError(f"{where} '{key}': {at} has no '{step}' (it has: {valid})")
+            if last:
+                return
+            node = node[step]
+        elif isinstance(node, list):
+            if not isinstance(step, int) or step >= len(node):
+                raise SweepError(
+                    f"{where} '{key}': {at} is a list of {len(node)}; "
+                    f"valid indices 0..{len(node) - 1}, got {step!r}"
+                )
+            node = node[step]
+        else:
+            raise SweepError(f"{where} '{key}': {at} is a value ({node!r}), not a table or list")
+
+
+def _count(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_VALUES:
+        raise SweepError(f"{where} must be a whole number in [1, {MAX_VALUES}], got {value!r}")
+    return value
+
+
+def _span(value: Any, where: str) -> tuple[float, float, int]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise SweepError(f"{where} must be [from, to, count], got {value!r}")
+    start, stop, count = value
+    for name, number in (("from", start), ("to", stop)):
+        if not _is_number(number):
+            raise SweepError(f"{where}: '{name}' must be a finite number, got {number!r}")
+    return float(start), float(stop), _count(count, f"{where}: count")
+
+
+def _axis_values(entry: dict[str, Any], where: str) -> tuple[tuple[Any, ...], str]:
+    given = [name for name in _GENERATORS if name in entry]
+    if len(given) != 1:
+        raise SweepError(
+            f"{where} needs exactly one of {', '.join(_GENERATORS)}; got {given or 'none'}"
+        )
+    kind = given[0]
+    value = entry[kind]
+    at = f"{where}.{kind}"
+    if kind == "values":
+        if not isinstance(value, list) or not value or len(value) > MAX_VALUES:
+            raise SweepError(f"{at} must be a non-empty list (at most {MAX_VALUES}), got {value!r}")
+        return tuple(value), "values"
+    if kind in ("logspace", "linspace"):
+        start, stop, count = _span(value, at)
+        if kind == "logspace":
+            if max(abs(start), abs(stop)) > 300:
+                raise SweepError(f"{at}: exponents must lie in [-300, 300], got {value!r}")
+            return tuple(float(v) for v in np.logspace(start, stop, count)), "log"
+        return tuple(float(v) for v in np.linspace(start, stop, count)), "linear"
+    if not isinstance(value, dict):
+        raise SweepError(f"{at} must be a table {{low, high, count, seed}}, got {value!r}")
+    extra = sorted(set(value) - _RANDOM)
+    missing = sorted(_RANDOM - set(value))
+    if extra or missing:
+        raise SweepError(
+            f"{at} needs exactly the keys {', '.join(sorted(_RANDOM))}; "
+            f"{'unknown ' + repr(extra[0]) if extra else 'missing ' + repr(missing[0])}"
+        )
+    low, high = value["low"], value["high"]
+    if not (_is_number(low) and _is_number(high)) or not low < high:
+        raise SweepError(f"{at}: low and high must be finite numbers with low < high")
+    seed = value["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise SweepError(f"{at}.seed must be a whole number >= 0, got {seed!r}")
+    count = _count(value["count"], f"{at}.count")
+    draws = np.random.default_rng(seed).uniform(float(low), float(high), count)
+    return tuple(float(v) for v in draws), "linear"
+
+
+def _flatten(table: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    """``[set]`` written as ``"control.k_o" = 1`` or as nested tables: both become dotted keys."""
+    pairs: list[tuple[str, Any]] = []
+    for name, value in table.items():
+        key = f"{prefix}{name}"
+        if isinstance(value, dict):
+            pairs += _flatten(value, f"{key}.")
+        else:
+            pairs.append((key, value))
+    return pairs
+
+
+def _shipped_scenario(name: str) -> resources.abc.Traversable:
+    return resources.files("toolkit.scenarios").joinpath("data", f"{name}.toml")
+
+
+def _read_base(reference: Any, folder: Path | None) -> tuple[dict[str, Any], str]:
+    """The base scenario's TOML mapping and its source, by shipped name or path."""
+    if not isinstance(reference, str) or not reference:
+        raise SweepError(f"scenario must be a shipped scenario name or a path, got {reference!r}")
+    path = Path(reference)
+    if folder is not None and not path.is_absolute() and (folder / path).exists():
+        path = folder / path
+    if path.suffix == ".toml" or path.exists():
+        try:
+            text, source = path.read_text(encoding="utf-8"), str(path)
+        except (OSError, UnicodeDecodeError) as error:
+            raise SweepError(f"scenario '{reference}': cannot read it ({error})") from None
+    else:
+        entry = _shipped_scenario(reference)
+        if not entry.is_file():
+            raise SweepError(
+                f"scenario '{reference}' is not a file, and not one of {', '.join(shipped_names())}"
+            )
+        text, source = entry.read_text(encoding="utf-8"), f"{reference}.toml"
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise SweepError(f"scenario {source}: not valid TOML ({error})") from None
+    parse_mapping(data, source)  # the base itself must be a valid scenario
+    return data, source
+
+
+def parse_sweep(text: str, source: str = "<string>", folder: Path | None = None) -> SweepSpec:
+    """Read and check a sweep from TOML text.
+
+    Args:
+        text: The sweep file's content.
+        source: Where it came from, for messages.
+        folder: The folder relative scenario paths are resolved against (then the cwd).
+
+    Raises:
+        SweepError: Malformed TOML, unknown keys, a key that does not lead into the base
+            scenario, bad axis values, zipped axes of unequal lengths.
+        ScenarioError: The base scenario is not valid.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise SweepError(f"{source}: not valid TOML ({error})") from None
+    try:
+        return _parse(data, source, folder)
+    except (SweepError, ScenarioError) as error:
+        raise type(error)(f"{source}: {error}") from None
+
+
+def _parse(data: dict[str, Any], source: str, folder: Path | None) -> SweepSpec:
+    extra = sorted(set(data) - _TOP)
+    if extra:
+        raise SweepError(f"unknown key '{extra[0]}'; valid keys: {', '.join(sorted(_TOP))}")
+    if "scenario" not in data:
+        raise SweepError("scenario is missing (a shipped scenario name or a .toml path)")
+    base, scenario_source = _read_base(data["scenario"], folder)
+    name = data.get("name", Path(source).stem)
+    description = data.get("description", "")
+    metric = data.get("metric", "min_clearance")
+    for key, value in (("name", name), ("description", description), ("metric", metric)):
+        if not isinstance(value, str) or (key != "description" and not value):
+            raise SweepError(f"{key} must be a {'non-empty ' * (key != 'description')}string")
+    combine = data.get("combine", "grid")
+    if combine not in ("grid", "zip"):
+        raise SweepError(f"combine is {combine!r}; valid: grid, zip")
+    fixed = data.get("set", {})
+    if not isinstance(fixed, dict):
+        raise SweepError("[set] must be a table of scenario keys and values")
+    overrides = []
+    for key, value in _flatten(fixed):
+        path = split_key(key, "[set] key")
+        check_path(base, path, key, "[set] key")
+        overrides.append((key, path, value))
+    entries = data.get("axis", [])
+    if not isinstance(entries, list) or not entries:
+        raise SweepError("axis must be a non-empty array of tables ([[axis]])")
+    axes: list[Axis] = []
+    for index, entry in enumerate(entries):
+        where = f"axis[{index}]"
+        if not isinstance(entry, dict):
+            raise SweepError(f"{where} must be a table")
+        unknown = sorted(set(entry) - {"key", *_GENERATORS})
+        if unknown:
+            raise SweepError(
+                f"{where}: unknown key '{unknown[0]}'; valid keys: key, {', '.join(_GENERATORS)}"
+            )
+        if "key" not in entry:
+            raise SweepError(f"{where}.key is missing")
+        path = split_key(entry["key"], f"{where}.key")
+        check_path(base, path, entry["key"], f"{where}.key")
+        values, scale = _axis_values(entry, where)
+        axes.append(Axis(entry["key"], path, values, scale))
+    keys = [axis.key for axis in axes] + [key for key, _, _ in overrides]
+    repeated = sorted({key for key in keys if keys.count(key) > 1})
+    if repeated:
+        raise SweepError(f"key '{repeated[0]}' is set more than once (axes and [set])")
+    lengths = [len(axis.values) for axis in axes]
+    if combine == "zip" and len(set(lengths)) > 1:
+        raise SweepError(
+            "combine = 'zip' needs axes of equal lengths; got "
+            + ", ".join(f"{a.key}: {len(a.values)}" for a in axes)
+        )
+    total = lengths[0] if combine == "zip" else math.prod(lengths)
+    if total > MAX_VARIANTS:
+        raise SweepError(f"{total} variants; at most {MAX_VARIANTS}")
+    return SweepSpec(
+        name=name,
+        description=description,
+        source=source,
+        scenario_source=scenario_source,
+        base=base,
+        overrides=tuple(overrides),
+        axes=tuple(axes),
+        combine=combine,
+        metric=metric,
+    )
+
+
+def _shipped_sweeps() -> resources.abc.Traversable:
+    return resources.files("toolkit.studies").joinpath("data")
+
+
+def shipped_sweeps() -> list[str]:
+    """Names of the sweeps shipped with the package (``toolkit/studies/data/*.toml``)."""
+    return sorted(
+        p.name.removesuffix(".toml")
+        for p in _shipped_sweeps().iterdir()
+        if p.name.endswith(".toml")
+    )
+
+
+def load_sweep(name_or_file: str | Path) -> SweepSpec:
+    """A shipped sweep by name, or a sweep file by path.
+
+    Raises:
+        SweepError: Neither a shipped name nor a readable file, or any error of
+            :func:`parse_sweep`.
+    """
+    path = Path(name_or_file)
+    if path.suffix == ".toml" or path.exists():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            raise SweepError(f"{path}: cannot read the sweep ({error})") from None
+        return parse_sweep(text, str(path), path.parent)
+    entry = _shipped_sweeps().joinpath(f"{name_or_file}.toml")
+    if not entry.is_file():
+        raise SweepError(
+            f"no sweep '{name_or_file}': not a file, and not one of {', '.join(shipped_sweeps())}"
+        )
+    return parse_sweep(entry.read_text(encoding="utf-8"), f"{name_or_file}.toml")

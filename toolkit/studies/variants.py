@@ -1,0 +1,91 @@
+"""Axes → variants: each a resolved scenario, checked by the scenario schema, with a hash.
+
+A variant's identity is a content hash of its resolved scenario (every checked key, the
+source excepted), so two sweeps that reach the same scenario share the variant, and a
+rerun skips what is done whichever file produced it.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass
+from typing import Any
+
+from toolkit.scenarios.schema import Scenario, ScenarioError, parse_mapping
+from toolkit.studies.spec import PathStep, SweepSpec
+
+#: Hex digits of the sha-256 kept as a variant's identity.
+HASH_LENGTH = 16
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One point of a sweep.
+
+    Attributes:
+        index: Its position in the sweep (the table's row order).
+        identity: Hash of the resolved scenario (or of the raw mapping when it is invalid).
+        parameters: Axis key → value, in axis order.
+        scenario: The checked scenario, or ``None`` when the schema refused it.
+        error: Why the schema refused it (one line naming the key), else ``""``.
+    """
+
+    index: int
+    identity: str
+    parameters: dict[str, Any]
+    scenario: Scenario | None
+    error: str = ""
+
+
+def canonical_json(value: Any) -> str:
+    """JSON with sorted keys and no spaces: equal data, equal text."""
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False, default=str)
+
+
+def _digest(value: Any) -> str:
+    return hashlib.sha256(canonical_json(value).encode("utf-8")).hexdigest()[:HASH_LENGTH]
+
+
+def scenario_hash(scenario: Scenario) -> str:
+    """Content hash of a resolved scenario: every checked key except its ``source``."""
+    content = dataclasses.asdict(scenario)
+    content.pop("source")
+    return _digest(content)
+
+
+def set_key(data: dict[str, Any], path: tuple[PathStep, ...], value: Any) -> None:
+    """Set ``data[path[0]][path[1]]… = value`` in place (the path was checked by the spec)."""
+    node: Any = data
+    for step in path[:-1]:
+        node = node[step]
+    node[path[-1]] = copy.deepcopy(value)
+
+
+def resolve(spec: SweepSpec) -> list[Variant]:
+    """Every variant of ``spec``, in order, each checked by the scenario schema.
+
+    A variant the schema refuses (a value out of its domain, a wrong type) is kept, with
+    its error, to become a row of the table.
+    """
+    base = copy.deepcopy(spec.base)
+    for _, path, value in spec.overrides:
+        set_key(base, path, value)
+    variants = []
+    for index, values in enumerate(spec.combinations()):
+        data = copy.deepcopy(base)
+        parameters = {}
+        for axis, value in zip(spec.axes, values, strict=True):
+            set_key(data, axis.path, value)
+            parameters[axis.key] = value
+        try:
+            scenario = parse_mapping(data, spec.scenario_source)
+        except ScenarioError as error:
+            variants.append(
+                Variant(index, _digest({"invalid": data}), parameters, None, str(error))
+            )
+            continue
+        variants.append(Variant(index, scenario_hash(scenario), parameters, scenario))
+    return variants
