@@ -1,0 +1,268 @@
+"""Sweeps on real Dask clusters: embedded, by address, killed and resumed, losing a worker."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.csv as pa_csv
+import pytest
+from distributed import Client
+
+from toolkit.studies import Journal, SweepError, parse_sweep, read_table, resolve, run_sweep
+from toolkit.studies import engine as engine_module
+from toolkit.studies.evaluate import run_variant
+from toolkit.studies.spec import SweepSpec
+from toolkit.studies.table import make_rows, to_arrow
+
+from .dask_processes import TIMEOUT, dask_processes, free_port, stop
+
+ROOT = Path(__file__).parents[1]
+
+#: Fig. 5.5's arm, 50 coarse steps: a variant takes a fraction of a second.
+TINY = """
+name = "tiny"
+scenario = "fig5_5"
+[set]
+"sim.dt" = 0.02
+"sim.samples" = 20
+"""
+#: A value out of its domain (invalid), no avoidance and a weak gain (the barrier is
+#: crossed), the printed gain and a strong one (completed); both potentials.
+MIXED = (
+    TINY
+    + """
+[[axis]]
+key = "control.potential"
+values = ["thesis", "clearance"]
+[[axis]]
+key = "control.k_o"
+values = [-1.0, 0.0, 0.5, 50.0]
+"""
+)
+
+
+def _spec(text: str) -> SweepSpec:
+    return parse_sweep(text, "tiny.toml")
+
+
+def _comparable(table: pa.Table) -> list[dict[str, Any]]:
+    """The rows without the one wall-clock column."""
+    return table.drop_columns(["wall_time_s"]).to_pylist()
+
+
+def _one_by_one(spec: SweepSpec) -> pa.Table:
+    """The table from running the variants one by one in this process."""
+    variants = resolve(spec)
+    records = {
+        v.identity: json.loads(json.dumps(run_variant(v.scenario, v.identity)))
+        for v in variants
+        if v.scenario is not None
+    }
+    return to_arrow(make_rows(variants, records), [axis.key for axis in spec.axes])
+
+
+@pytest.fixture(scope="module")
+def reference() -> pa.Table:
+    return _one_by_one(_spec(MIXED))
+
+
+def test_reference_has_every_kind_of_row(reference: pa.Table) -> None:
+    statuses = reference.column("status").to_pylist()
+    assert len(statuses) == 8
+    assert statuses.count("invalid") == 2
+    assert "completed" in statuses and "barrier_crossed" in statuses
+    assert reference.column_names[:5] == [
+        "control.potential",
+        "control.k_o",
+        "variant",
+        "status",
+        "reason",
+    ]
+
+
+def test_local_cluster_gives_the_table_of_one_by_one(reference: pa.Table, tmp_path: Path) -> None:
+    spec = _spec(MIXED)
+    outcome = run_sweep(spec, tmp_path / "out", workers=2)
+    assert outcome.workers == 2
+    assert (outcome.ran, outcome.skipped) == (6, 0)
+    assert _comparable(outcome.table) == _comparable(reference)
+    assert _comparable(read_table(tmp_path / "out")) == _comparable(reference)
+    csv = pa_csv.read_csv(tmp_path / "out" / "results.csv")
+    assert csv.column_names == reference.column_names
+    assert csv.column("status").to_pylist() == reference.column("status").to_pylist()
+    # every metric of metrics.json, under the same name
+    metrics = Journal(tmp_path / "out").records()[reference.column("variant")[1].as_py()]["metrics"]
+    assert set(metrics) <= set(reference.column_names)
+    # without --keep-runs: the table and the journal, nothing else
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        ".sweep",
+        "results.csv",
+        "results.parquet",
+    ]
+    assert [p.name for p in (tmp_path / "out" / ".sweep").iterdir()] == ["journal.jsonl"]
+    # a rerun skips every variant done
+    again = run_sweep(spec, tmp_path / "out", workers=1)
+    assert (again.ran, again.skipped, again.workers) == (0, 6, 0)
+    assert _comparable(again.table) == _comparable(reference)
+    assert set(Journal(tmp_path / "out").counts().values()) == {1}
+
+
+def test_scheduler_address_gives_the_same_table(reference: pa.Table, tmp_path: Path) -> None:
+    with dask_processes(tmp_path / "dask", workers=2) as cluster:
+        with pytest.raises(SweepError, match="--workers sizes the embedded cluster"):
+            run_sweep(_spec(MIXED), tmp_path / "no", cluster.address, workers=2)
+        outcome = run_sweep(_spec(MIXED), tmp_path / "out", scheduler=cluster.address)
+        with Client(cluster.address, timeout=TIMEOUT) as client:
+            names = {w["name"] for w in client.scheduler_info()["workers"].values()}
+    assert names == {"w0", "w1"}
+    assert outcome.workers == 2
+    assert _comparable(outcome.table) == _comparable(reference)
+
+
+def test_keep_runs_writes_each_variants_run(tmp_path: Path) -> None:
+    spec = _spec(TINY + '[[axis]]\nkey = "control.k_o"\nvalues = [-1.0, 50.0, 5000.0]\n')
+    outcome = run_sweep(spec, tmp_path / "out", workers=1, keep_runs=True)
+    runs = tmp_path / "out" / "runs"
+    rows = outcome.table.to_pylist()
+    assert sorted(p.name for p in runs.iterdir()) == sorted(r["variant"] for r in rows[1:])
+    for row in rows[1:]:
+        folder = runs / row["variant"]
+        assert {p.name for p in folder.iterdir()} == {
+            "metrics.json",
+            "result.npz",
+            "arm.png",
+            "timeseries.png",
+            "animation.html",
+        }
+        metrics = json.loads((folder / "metrics.json").read_text())
+        assert metrics["min_clearance"] == row["min_clearance"]
+        assert metrics["status"] == row["status"]
+    assert not (tmp_path / "out" / ".sweep" / "staging").exists()
+
+
+def test_a_folder_that_is_not_a_sweeps_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "mine.txt").write_text("keep me")
+    spec = _spec(TINY + '[[axis]]\nkey = "control.k_o"\nvalues = [50.0]\n')
+    with pytest.raises(SweepError, match="holds files that are not a sweep's"):
+        run_sweep(spec, tmp_path, workers=1)
+    assert [p.name for p in tmp_path.iterdir()] == ["mine.txt"]
+
+
+def test_an_unreachable_scheduler_is_one_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(engine_module, "CONNECT_TIMEOUT", 2.0)
+    spec = _spec(TINY + '[[axis]]\nkey = "control.k_o"\nvalues = [50.0]\n')
+    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1"):
+        run_sweep(spec, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{free_port()}")
+
+
+def _sweep_command(sweep: Path, out: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "toolkit", "sweep", str(sweep), "--out", str(out), *extra]
+
+
+def _wait(condition: Any, what: str, timeout: float = TIMEOUT) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.05)
+
+
+def test_a_killed_sweep_resumes_without_running_a_variant_twice(tmp_path: Path) -> None:
+    text = TINY + '[[axis]]\nkey = "control.k_o"\nlogspace = [-1, 3, 12]\n'
+    sweep = tmp_path / "tiny.toml"
+    sweep.write_text(text)
+    out = tmp_path / "out"
+    journal = Journal(out)
+    process = subprocess.Popen(
+        _sweep_command(sweep, out, "--workers", "1", "--quiet"),
+        cwd=ROOT,
+        start_new_session=True,  # its own process group: the sweep and its workers
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        _wait(lambda: len(journal.records()) >= 3 or process.poll() is not None, "3 variants")
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait(timeout=TIMEOUT)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    done = len(journal.records())
+    assert 3 <= done < 12, "the sweep must be killed mid-way for this test to mean anything"
+    assert not (out / "results.parquet").exists()
+    outcome = run_sweep(parse_sweep(text, str(sweep)), out, workers=1)
+    assert (outcome.ran, outcome.skipped) == (12 - done, done)
+    counts = journal.counts()
+    assert len(counts) == 12 and set(counts.values()) == {1}  # each variant finished once
+    statuses = outcome.table.column("status").to_pylist()
+    assert len(statuses) == 12 and "pending" not in statuses
+
+
+def _settled_processing(observer: Client, worker: str) -> list[str]:
+    """The keys the scheduler has on a (stopped) worker, once three reads 0.2 s apart agree."""
+    reads: list[list[str]] = []
+    deadline = time.monotonic() + TIMEOUT
+    while len(reads) < 3 or not reads[-1] == reads[-2] == reads[-3]:
+        if time.monotonic() > deadline:
+            raise AssertionError(f"the scheduler's view of {worker} did not settle")
+        reads.append(sorted(str(k) for k in observer.processing().get(worker, ())))
+        time.sleep(0.2)
+    return reads[-1]
+
+
+def test_a_lost_worker_is_retried_and_reported(tmp_path: Path) -> None:
+    text = TINY + '[[axis]]\nkey = "control.k_o"\nlogspace = [0, 3, 6]\n'
+    sweep = tmp_path / "tiny.toml"
+    sweep.write_text(text)
+    out = tmp_path / "out"
+    with dask_processes(tmp_path / "dask", workers=2) as cluster:
+        with Client(cluster.address, timeout=TIMEOUT) as observer:
+            pids = observer.run(os.getpid)
+            log = (tmp_path / "sweep.log").open("w")
+            sweep_process = subprocess.Popen(
+                _sweep_command(sweep, out, "--scheduler", cluster.address),
+                cwd=ROOT,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+            )
+            try:
+                lost: list[str] = []
+                deadline = time.monotonic() + TIMEOUT
+                while not lost:
+                    if time.monotonic() > deadline or sweep_process.poll() is not None:
+                        raise AssertionError("no variant was ever seen running on a worker")
+                    busy = {a: k for a, k in observer.processing().items() if k}
+                    if not busy:
+                        time.sleep(0.02)
+                        continue
+                    victim = sorted(busy)[0]
+                    os.kill(pids[victim], signal.SIGSTOP)  # it can report nothing more
+                    keys = _settled_processing(observer, victim)
+                    if keys:
+                        lost = [k.removeprefix(engine_module.KEY_PREFIX) for k in keys]
+                        os.kill(pids[victim], signal.SIGKILL)
+                    else:
+                        os.kill(pids[victim], signal.SIGCONT)
+                sweep_process.wait(timeout=10 * TIMEOUT)
+            finally:
+                stop(sweep_process)
+                log.close()
+    output = (tmp_path / "sweep.log").read_text()
+    assert sweep_process.returncode == 0, output
+    line = next(x for x in output.splitlines() if "rescheduled after a worker died" in x)
+    for identity in lost:
+        assert re.search(rf"{identity} \(1×\)", line), (identity, line)
+    table = read_table(out)
+    assert table.num_rows == 6
+    assert set(table.column("status").to_pylist()) <= {"completed", "barrier_crossed"}
