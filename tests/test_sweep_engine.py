@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,7 @@ from toolkit.studies.evaluate import run_variant
 from toolkit.studies.spec import SweepSpec
 from toolkit.studies.table import make_rows, to_arrow
 
-from .dask_processes import TIMEOUT, dask_processes, free_port, stop
+from .dask_processes import TIMEOUT, DaskProcesses, dask_processes, free_port, stop
 
 ROOT = Path(__file__).parents[1]
 
@@ -75,6 +76,14 @@ def reference() -> pa.Table:
     return _one_by_one(_spec(MIXED))
 
 
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DaskProcesses]:
+    """A ``dask scheduler`` and two ``dask worker`` processes, shared by this module's tests
+    (the last one kills a worker)."""
+    with dask_processes(tmp_path_factory.mktemp("dask"), workers=2) as processes:
+        yield processes
+
+
 def test_reference_has_every_kind_of_row(reference: pa.Table) -> None:
     statuses = reference.column("status").to_pylist()
     assert len(statuses) == 8
@@ -116,21 +125,23 @@ def test_local_cluster_gives_the_table_of_one_by_one(reference: pa.Table, tmp_pa
     assert set(Journal(tmp_path / "out").counts().values()) == {1}
 
 
-def test_scheduler_address_gives_the_same_table(reference: pa.Table, tmp_path: Path) -> None:
-    with dask_processes(tmp_path / "dask", workers=2) as cluster:
-        with pytest.raises(SweepError, match="--workers sizes the embedded cluster"):
-            run_sweep(_spec(MIXED), tmp_path / "no", cluster.address, workers=2)
-        outcome = run_sweep(_spec(MIXED), tmp_path / "out", scheduler=cluster.address)
-        with Client(cluster.address, timeout=TIMEOUT) as client:
-            names = {w["name"] for w in client.scheduler_info()["workers"].values()}
+def test_scheduler_address_gives_the_same_table(
+    reference: pa.Table, cluster: DaskProcesses, tmp_path: Path
+) -> None:
+    with pytest.raises(SweepError, match="--workers sizes the embedded cluster"):
+        run_sweep(_spec(MIXED), tmp_path / "no", cluster.address, workers=2)
+    outcome = run_sweep(_spec(MIXED), tmp_path / "out", scheduler=cluster.address)
+    with Client(cluster.address, timeout=TIMEOUT) as client:
+        names = {w["name"] for w in client.scheduler_info()["workers"].values()}
     assert names == {"w0", "w1"}
     assert outcome.workers == 2
     assert _comparable(outcome.table) == _comparable(reference)
 
 
-def test_keep_runs_writes_each_variants_run(tmp_path: Path) -> None:
+def test_keep_runs_writes_each_variants_run(cluster: DaskProcesses, tmp_path: Path) -> None:
     spec = _spec(TINY + '[[axis]]\nkey = "control.k_o"\nvalues = [-1.0, 50.0, 5000.0]\n')
-    outcome = run_sweep(spec, tmp_path / "out", workers=1, keep_runs=True)
+    # the workers are other processes: they write into the staging folder, the sweep moves
+    outcome = run_sweep(spec, tmp_path / "out", cluster.address, keep_runs=True)
     runs = tmp_path / "out" / "runs"
     rows = outcome.table.to_pylist()
     assert sorted(p.name for p in runs.iterdir()) == sorted(r["variant"] for r in rows[1:])
@@ -221,48 +232,47 @@ def _settled_processing(observer: Client, worker: str) -> list[str]:
     return reads[-1]
 
 
-def test_a_lost_worker_is_retried_and_reported(tmp_path: Path) -> None:
-    text = TINY + '[[axis]]\nkey = "control.k_o"\nlogspace = [0, 3, 6]\n'
+def test_a_lost_worker_is_retried_and_reported(cluster: DaskProcesses, tmp_path: Path) -> None:
+    text = TINY + '[[axis]]\nkey = "control.k_o"\nlogspace = [0, 3, 8]\n'
     sweep = tmp_path / "tiny.toml"
     sweep.write_text(text)
     out = tmp_path / "out"
-    with dask_processes(tmp_path / "dask", workers=2) as cluster:
-        with Client(cluster.address, timeout=TIMEOUT) as observer:
-            pids = observer.run(os.getpid)
-            log = (tmp_path / "sweep.log").open("w")
-            sweep_process = subprocess.Popen(
-                _sweep_command(sweep, out, "--scheduler", cluster.address),
-                cwd=ROOT,
-                stdout=log,
-                stderr=subprocess.STDOUT,
-            )
-            try:
-                lost: list[str] = []
-                deadline = time.monotonic() + TIMEOUT
-                while not lost:
-                    if time.monotonic() > deadline or sweep_process.poll() is not None:
-                        raise AssertionError("no variant was ever seen running on a worker")
-                    busy = {a: k for a, k in observer.processing().items() if k}
-                    if not busy:
-                        time.sleep(0.02)
-                        continue
-                    victim = sorted(busy)[0]
-                    os.kill(pids[victim], signal.SIGSTOP)  # it can report nothing more
-                    keys = _settled_processing(observer, victim)
-                    if keys:
-                        lost = [k.removeprefix(engine_module.KEY_PREFIX) for k in keys]
-                        os.kill(pids[victim], signal.SIGKILL)
-                    else:
-                        os.kill(pids[victim], signal.SIGCONT)
-                sweep_process.wait(timeout=10 * TIMEOUT)
-            finally:
-                stop(sweep_process)
-                log.close()
+    with Client(cluster.address, timeout=TIMEOUT) as observer:
+        pids = observer.run(os.getpid)
+        log = (tmp_path / "sweep.log").open("w")
+        sweep_process = subprocess.Popen(
+            _sweep_command(sweep, out, "--scheduler", cluster.address),
+            cwd=ROOT,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+        try:
+            lost: list[str] = []
+            deadline = time.monotonic() + TIMEOUT
+            while not lost:
+                if time.monotonic() > deadline or sweep_process.poll() is not None:
+                    raise AssertionError("no variant was ever seen running on a worker")
+                busy = {a: k for a, k in observer.processing().items() if k}
+                if not busy:
+                    time.sleep(0.02)
+                    continue
+                victim = sorted(busy)[0]
+                os.kill(pids[victim], signal.SIGSTOP)  # it can report nothing more
+                keys = _settled_processing(observer, victim)
+                if keys:
+                    lost = [k.removeprefix(engine_module.KEY_PREFIX) for k in keys]
+                    os.kill(pids[victim], signal.SIGKILL)
+                else:
+                    os.kill(pids[victim], signal.SIGCONT)
+            sweep_process.wait(timeout=10 * TIMEOUT)
+        finally:
+            stop(sweep_process)
+            log.close()
     output = (tmp_path / "sweep.log").read_text()
     assert sweep_process.returncode == 0, output
     line = next(x for x in output.splitlines() if "rescheduled after a worker died" in x)
     for identity in lost:
         assert re.search(rf"{identity} \(1×\)", line), (identity, line)
     table = read_table(out)
-    assert table.num_rows == 6
+    assert table.num_rows == 8
     assert set(table.column("status").to_pylist()) <= {"completed", "barrier_crossed"}

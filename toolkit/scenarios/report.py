@@ -67,7 +67,10 @@ def run_all(
             rows.append(_run(job))
             if progress is not None:
                 progress(len(rows), len(work), rows[-1])
-    write_text_atomic(out / "REPORT.md", render(rows, time.perf_counter() - start, jobs))
+    from toolkit.studies.report_section import sweeps_section  # studies in OUT/sweeps/, if any
+
+    report = render(rows, time.perf_counter() - start, jobs) + sweeps_section(out)
+    write_text_atomic(out / "REPORT.md", report)
     return rows
 
 
