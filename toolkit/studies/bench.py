@@ -34,7 +34,7 @@ BENCH_SWEEP = """
 name = "bench"
 scenario = "fig5_5"
 [set]
-"sim.dt" = 0.002
+"sim.dt" = 0.004
 [[axis]]
 key = "control.k_o"
 logspace = [0, 3, 8]

@@ -88,7 +88,8 @@ def axis_figure(spec: SweepSpec, table: pa.Table, axis: Axis, metric: str) -> by
         rows = np.array([s == status for s in statuses])
         colour = STATUS_COLOURS.get(status, "#9e9e9e")
         measured = rows & np.isfinite(y)
-        plot.scatter(x[measured], y[measured], color=colour, label=f"{status} ({rows.sum()})")
+        if measured.any():
+            plot.scatter(x[measured], y[measured], color=colour, label=f"{status} ({rows.sum()})")
         unmeasured = rows & ~np.isfinite(y)
         if unmeasured.any():
             plot.scatter(
@@ -100,7 +101,8 @@ def axis_figure(spec: SweepSpec, table: pa.Table, axis: Axis, metric: str) -> by
                 clip_on=False,
                 label=None if measured.any() else f"{status} ({rows.sum()})",
             )
-    if axis.scale == "log" and np.all(x > 0):
+    spans_decades = axis.numeric and np.all(x > 0) and x.max() >= 100 * x.min()
+    if axis.scale == "log" or (axis.scale == "values" and spans_decades):
         plot.set_xscale("log")
     if labels is not None:
         plot.set_xticks(range(len(labels)), labels, parse_math=False)

@@ -33,6 +33,9 @@ def sweeps_section(out: Path) -> str:
             f"(`python -m toolkit sweep {folder.name}`).",
             "",
         ]
-        lines += [f"![{folder.name} {png.stem}]({relative}/{png.name})" for png in sorted(folder.glob("*.png"))]
+        lines += [
+            f"![{folder.name} {png.stem}]({relative}/{png.name})"
+            for png in sorted(folder.glob("*.png"))
+        ]
         lines.append("")
     return "\n".join(lines) + "\n"
