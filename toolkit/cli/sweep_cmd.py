@@ -81,6 +81,8 @@ def _summary(outcome: SweepOutcome, figures: list[Path]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep (or the benchmark), print a summary; exit 3 when variants were lost."""
+    import distributed  # noqa: F401  (configures its loggers on import: quiet them after)
+
     # Dask logs its cluster's life at INFO; the summary says what matters (lost workers too).
     logging.getLogger("distributed").setLevel(logging.INFO if args.verbose else logging.ERROR)
     if args.bench:

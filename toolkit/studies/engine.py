@@ -175,6 +175,40 @@ def _move_run(folder: Path, staged: str, identity: str) -> None:
     Path(staged).rename(target)
 
 
+def _gather(
+    client: Client, todo: dict[str, Scenario], staging: Path | None
+) -> Iterator[tuple[str, dict[str, Any] | int | str]]:
+    """Map :func:`run_variant` over ``todo`` and yield what comes back, as it finishes.
+
+    Yields ``(identity, record)`` for a finished variant, ``(identity, retries)`` before it
+    when its task was rescheduled after a worker died, and ``(identity, reason)`` for a task
+    Dask gave up on. Each future is released once read, so a result is never recomputed
+    because the worker that held it died later.
+    """
+    identities = list(todo)
+    futures = client.map(
+        run_variant,
+        [todo[i] for i in identities],
+        identities,
+        staging=None if staging is None else str(staging),
+        key=[KEY_PREFIX + i for i in identities],
+    )
+    for batch in as_completed(futures).batches():
+        counts = client.run_on_scheduler(_retry_counts, [future.key for future in batch])
+        for future in batch:
+            identity = str(future.key).removeprefix(KEY_PREFIX)
+            if counts.get(future.key, 0):
+                yield identity, int(counts[future.key])
+            try:
+                record = future.result()
+            except Exception as error:  # KilledWorker, or a task Dask could not run
+                yield identity, f"{type(error).__name__}: {error}"
+            else:
+                yield identity, record
+            finally:
+                future.release()
+
+
 def run_sweep(
     spec: SweepSpec,
     out: Path,
@@ -243,38 +277,23 @@ def run_sweep(
             if keep_runs:
                 staging.mkdir(parents=True, exist_ok=True)
             clients = nullcontext(client) if client is not None else open_client(scheduler, workers)
-            with clients as client:
-                cluster_workers = len(client.scheduler_info()["workers"])
-                identities = list(todo)
-                futures = client.map(
-                    run_variant,
-                    [todo[i] for i in identities],
-                    identities,
-                    staging=str(staging) if keep_runs else None,
-                    key=[KEY_PREFIX + i for i in identities],
-                )
-                for batch in as_completed(futures).batches():
-                    keys = [future.key for future in batch]
-                    counts = client.run_on_scheduler(_retry_counts, keys)
-                    for future in batch:
-                        identity = str(future.key).removeprefix(KEY_PREFIX)
-                        if counts.get(future.key, 0):
-                            retried[identity] = counts[future.key]
-                        try:
-                            record = future.result()
-                        except Exception as error:  # KilledWorker, or a task Dask could not run
-                            lost[identity] = f"{type(error).__name__}: {error}"
-                            _LOG.warning("variant %s lost: %s", identity, lost[identity])
-                            future.release()
-                            continue
-                        future.release()
-                        if record.get("folder"):
-                            _move_run(folder, record["folder"], identity)
-                            record["folder"] = f"runs/{identity}"
-                        journal.append(record)
-                        finished[identity] = record["status"]
-                        ran += 1
-                        report()
+            with clients as active:
+                cluster_workers = len(active.scheduler_info()["workers"])
+                for identity, record in _gather(active, todo, staging if keep_runs else None):
+                    if isinstance(record, str):
+                        lost[identity] = record
+                        _LOG.warning("variant %s lost: %s", identity, record)
+                        continue
+                    if isinstance(record, int):
+                        retried[identity] = record
+                        continue
+                    if record.get("folder"):
+                        _move_run(folder, record["folder"], identity)
+                        record["folder"] = f"runs/{identity}"
+                    journal.append(record)
+                    finished[identity] = record["status"]
+                    ran += 1
+                    report()
             if retried:
                 _LOG.warning(
                     "%d task(s) rescheduled after a worker died: %s",
