@@ -137,8 +137,16 @@ def heatmap_figure(spec: SweepSpec, table: pa.Table, metric: str) -> bytes:
             status = statuses[i * columns + j]
             if np.isfinite(value) and status != "completed":
                 text += f"\n{status}"
+            bright = bool(np.isfinite(value)) and bool(np.asarray(image.norm(value)) > 0.6)
             plot.text(
-                j, i, text, ha="center", va="center", fontsize=7, color="white", parse_math=False
+                j,
+                i,
+                text,
+                ha="center",
+                va="center",
+                fontsize=7,
+                color="black" if bright else "white",
+                parse_math=False,
             )
     plot.set_xticks(
         range(columns),
