@@ -53,6 +53,8 @@ class BenchResult:
     inside_1_s: float
     startup_2_s: float
     wall_2_s: float
+    cpu_1_s: float
+    cpu_2_s: float
 
     @property
     def overhead_per_variant_s(self) -> float:
@@ -69,17 +71,29 @@ class BenchResult:
         """Wall time on one worker over that on two."""
         return self.wall_1_s / self.wall_2_s
 
+    @property
+    def cores_used_1(self) -> float:
+        """CPU time the variants got over the sweep's wall time, on one worker [cores]."""
+        return self.cpu_1_s / self.wall_1_s
+
+    @property
+    def cores_used_2(self) -> float:
+        """The same on two workers: 2 on an idle two-core machine, less on a busy one."""
+        return self.cpu_2_s / self.wall_2_s
+
     def as_dict(self) -> dict[str, float]:
         """The measurements and the derived numbers."""
         return asdict(self) | {
             "overhead_per_variant_s": self.overhead_per_variant_s,
             "overhead_fraction": self.overhead_fraction,
             "speedup": self.speedup,
+            "cores_used_1": self.cores_used_1,
+            "cores_used_2": self.cores_used_2,
         }
 
 
-def _on_cluster(spec: SweepSpec, workers: int) -> tuple[float, float, float]:
-    """(start-up, sweep wall time, Σ run times inside the workers) on ``workers`` processes."""
+def _on_cluster(spec: SweepSpec, workers: int) -> tuple[float, float, float, float]:
+    """(start-up, sweep wall time, Σ run times and Σ CPU times inside the workers) [s]."""
     start = time.perf_counter()
     with open_client(None, workers) as client:
         client.run(importlib.import_module, "toolkit.studies.evaluate")  # warm every worker
@@ -87,8 +101,10 @@ def _on_cluster(spec: SweepSpec, workers: int) -> tuple[float, float, float]:
         with tempfile.TemporaryDirectory() as folder:
             run_sweep(spec, Path(folder), client=client)
             wall = time.perf_counter() - ready
-            inside = sum(r["elapsed_s"] for r in Journal(Path(folder)).records().values())
-    return ready - start, wall, inside
+            records = Journal(Path(folder)).records().values()
+            inside = sum(r["elapsed_s"] for r in records)
+            cpu = sum(r["cpu_s"] for r in records)
+    return ready - start, wall, inside, cpu
 
 
 def run_bench(spec: SweepSpec | None = None) -> BenchResult:
@@ -98,8 +114,8 @@ def run_bench(spec: SweepSpec | None = None) -> BenchResult:
     start = time.perf_counter()
     runs = [run_variant(v.scenario, v.identity) for v in variants if v.scenario is not None]
     serial = time.perf_counter() - start
-    startup_1, wall_1, inside_1 = _on_cluster(spec, 1)
-    startup_2, wall_2, _ = _on_cluster(spec, 2)
+    startup_1, wall_1, inside_1, cpu_1 = _on_cluster(spec, 1)
+    startup_2, wall_2, _, cpu_2 = _on_cluster(spec, 2)
     return BenchResult(
         variants=len(variants),
         serial_s=serial,
@@ -109,6 +125,8 @@ def run_bench(spec: SweepSpec | None = None) -> BenchResult:
         inside_1_s=inside_1,
         startup_2_s=startup_2,
         wall_2_s=wall_2,
+        cpu_1_s=cpu_1,
+        cpu_2_s=cpu_2,
     )
 
 
@@ -125,5 +143,8 @@ def format_bench(result: BenchResult) -> str:
             f"= {100 * result.overhead_fraction:.2f} % of a variant's run time",
             f"2 workers: {result.wall_2_s:.2f} s (start-up {result.startup_2_s:.2f} s apart); "
             f"speed-up from 1 to 2 workers: {result.speedup:.2f}×",
+            f"cores the variants got: {result.cores_used_1:.2f} on 1 worker, "
+            f"{result.cores_used_2:.2f} on 2 (CPU time / wall time; below 1 and 2 on a busy "
+            "machine)",
         ]
     )

@@ -63,13 +63,14 @@ def run_variant(scenario: Scenario, identity: str, staging: str | None = None) -
             for the run's files; ``None`` writes nothing.
 
     Returns:
-        ``{"identity", "status", "reason", "metrics", "elapsed_s", "folder"}``: the status is
-        the simulation's (``completed``, ``blow_up``, ``barrier_crossed``, …), or
-        :data:`INVALID` (a value the build or the initial state refused), or :data:`ERROR`;
-        ``metrics`` is ``metrics.json`` of the run (empty when it did not run);
-        ``elapsed_s`` the call's own time [s]; ``folder`` the staging folder or ``None``.
+        ``{"identity", "status", "reason", "metrics", "elapsed_s", "cpu_s", "folder"}``:
+        the status is the simulation's (``completed``, ``blow_up``, ``barrier_crossed``, …),
+        or :data:`INVALID` (a value the build or the initial state refused), or
+        :data:`ERROR`; ``metrics`` is ``metrics.json`` of the run (empty when it did not
+        run); ``elapsed_s`` the call's own wall time and ``cpu_s`` its CPU time [s];
+        ``folder`` the staging folder or ``None``.
     """
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     record: dict[str, Any] = {"identity": identity, "metrics": {}, "folder": None}
     try:
         setup = build(scenario)
@@ -88,4 +89,5 @@ def run_variant(scenario: Scenario, identity: str, staging: str | None = None) -
         _LOG.exception("variant %s raised", identity)
         record["status"], record["reason"] = ERROR, f"{type(error).__name__}: {error}"
     record["elapsed_s"] = time.perf_counter() - start
+    record["cpu_s"] = time.process_time() - cpu
     return record
