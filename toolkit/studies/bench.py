@@ -1,7 +1,7 @@
 """``python -m toolkit sweep --bench``: the engine's overhead per variant, and its speed-up.
 
-A fixed sweep (Fig. 5.5's arm, eight gains k_o, a coarser step than the shipped file so a
-variant takes about a second) is run three ways:
+A fixed sweep (Fig. 5.5's arm, eight gains k_o, a coarser step than the shipped file: 250
+steps a variant) is run three ways:
 
 1. one by one in this process (:func:`~toolkit.studies.evaluate.run_variant` called in a
    loop): the reference time of the variants themselves;
@@ -108,7 +108,7 @@ def _on_cluster(spec: SweepSpec, workers: int) -> tuple[float, float, float, flo
 
 
 def run_bench(spec: SweepSpec | None = None) -> BenchResult:
-    """Run the benchmark (about a minute on an idle two-core machine)."""
+    """Run the benchmark: the variants one by one, then on one worker, then on two."""
     spec = spec or parse_sweep(BENCH_SWEEP, "bench.toml")
     variants = [v for v in resolve(spec) if v.scenario is not None]
     start = time.perf_counter()
