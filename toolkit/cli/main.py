@@ -22,6 +22,7 @@ from toolkit.cli import (
     inspect_cmd,
     list_cmd,
     run_cmd,
+    sweep_cmd,
     urdf_cmd,
     validate_cmd,
     view_cmd,
@@ -32,7 +33,17 @@ from toolkit.errors import ToolkitError
 #: Exit status of a failure the toolkit reports (bad input, bad file).
 EXIT_FAILURE = 2
 
-COMMANDS = (bench_cmd, demo_cmd, inspect_cmd, list_cmd, run_cmd, urdf_cmd, validate_cmd, view_cmd)
+COMMANDS = (
+    bench_cmd,
+    demo_cmd,
+    inspect_cmd,
+    list_cmd,
+    run_cmd,
+    sweep_cmd,
+    urdf_cmd,
+    validate_cmd,
+    view_cmd,
+)
 
 
 #: The console script installed with the package (``[project.scripts]``).

@@ -111,7 +111,9 @@ def run_all(
             rows.append(_run(job))
             if progress is not None:
                 progress(len(rows), len(work), rows[-1])
-    text = render(rows, time.perf_counter() - start, jobs)
+    from toolkit.studies.report_section import sweeps_section  # studies in OUT/sweeps/, if any
+
+    text = render(rows, time.perf_counter() - start, jobs) + sweeps_section(out)
     write_file(Path(out) / "REPORT.md", text.encode("utf-8"), force)
     return rows
 
