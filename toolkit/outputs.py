@@ -341,20 +341,25 @@ def check_folder(
 # --- staging folders ------------------------------------------------------------------
 
 
-def _new_staging(folder: Path) -> tuple[Path, int]:
-    """A new staging folder inside ``folder`` and the descriptor holding its lock."""
-    staging = folder / f"{STAGING_PREFIX}{os.getpid()}-{secrets.token_hex(6)}"
+def _staging_name(folder: Path) -> Path:
+    """A fresh name for a staging folder inside ``folder``."""
+    return folder / f"{STAGING_PREFIX}{os.getpid()}-{secrets.token_hex(6)}"
+
+
+def _new_staging(staging: Path) -> int:
+    """Create the staging folder ``staging``; return the descriptor holding its lock."""
     os.mkdir(staging, 0o700)
     fd = os.open(staging, os.O_RDONLY | os.O_DIRECTORY)
     fcntl.flock(fd, fcntl.LOCK_EX)
     (staging / _STAGING_TAG).write_text(WRITER + "\n", encoding="utf-8")
-    return staging, fd
+    return fd
 
 
-def _writable_staging(folder: Path) -> tuple[Path, int]:
+def _writable_staging(staging: Path) -> int:
     """:func:`_new_staging`, with a folder we cannot write into refused in one line."""
+    folder = staging.parent
     try:
-        return _new_staging(folder)
+        return _new_staging(staging)
     except OSError as error:
         raise OutputError(
             f"cannot write into {folder} ({error.strerror or error}); nothing was written",
@@ -508,11 +513,18 @@ class OutputFolder:
             with _locked(self.folder):
                 recover(self.folder)
                 check_folder(self.folder, self.force, self.names)
-                self._staging, self._fd = _writable_staging(self.folder)
+                self._staging = _staging_name(self.folder)  # known before it exists
+                self._fd = _writable_staging(self._staging)
         except BaseException:
-            _remove_empty(self._created)
+            self._abandon()
             raise
         return self
+
+    def _abandon(self) -> None:
+        """Remove our staging folder (however far its creation got) and created folders."""
+        if self._staging is not None and _lstat(self._staging) is not None:
+            _discard_staging(self._staging)
+        _remove_empty(self._created)
 
     def commit(self) -> list[str]:
         """Move the staged files into the folder, with the marker listing them.
@@ -675,9 +687,10 @@ class _ParentFolder(OutputFolder):
         try:
             with _locked(self.folder):
                 recover(self.folder)
-                self._staging, self._fd = _writable_staging(self.folder)
+                self._staging = _staging_name(self.folder)
+                self._fd = _writable_staging(self._staging)
         except BaseException:
-            _remove_empty(self._created)
+            self._abandon()
             raise
         return self
 
