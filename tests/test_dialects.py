@@ -19,7 +19,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import toolkit
@@ -424,6 +424,8 @@ _FEATURES = ("namespace", "implicit_world", "no_limit", "inverted", "no_effort",
     prismatic=st.booleans(),
     features=st.sets(st.sampled_from(_FEATURES), min_size=1),
 )
+# a one-joint arm made continuous: its <limit> is not read, so no effort is missing
+@example(seed=0, n=1, tilted=False, prismatic=False, features={"no_effort", "continuous"})
 def test_any_dialect_of_a_random_arm_is_the_same_arm(
     seed: int, n: int, tilted: bool, prismatic: bool, features: set[str]
 ) -> None:
@@ -458,7 +460,11 @@ def test_any_dialect_of_a_random_arm_is_the_same_arm(
     # one warning says what was assumed (continuous joints are plain ROS: nothing to say)
     # (continuous replaces no_limit and inverted on the chosen joints)
     applied = features - ({"no_limit", "inverted"} if "continuous" in features else set())
-    expected = [] if applied == {"continuous"} else [DialectWarning]
+    bounded = [j for j in root.findall("joint") if j.get("type") in ("revolute", "prismatic")]
+    if not any(j.find("limit") is not None for j in bounded):
+        # a continuous joint's <limit> is not read: without bounded joints, no effort is missing
+        applied -= {"no_effort"}
+    expected = [] if applied <= {"continuous"} else [DialectWarning]
     assert [w.category for w in caught] == expected
     assert model.joint_names == reference.joint_names
     assert np.allclose(model.plane.normal, reference.plane.normal)
