@@ -24,7 +24,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("sweep", nargs="?", help="a sweep .toml file or a shipped sweep's name")
     parser.add_argument("--out", type=Path, help="output folder (default out/sweeps/NAME)")
-    parser.add_argument("--scheduler", help="a Dask scheduler's address, e.g. tcp://HOST:8786")
+    parser.add_argument(
+        "--scheduler",
+        help="a Dask scheduler's address, e.g. tcp://HOST:8786 (default: a local cluster)",
+    )
     parser.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     parser.add_argument("--keep-runs", action="store_true", help="keep each variant's run files")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
