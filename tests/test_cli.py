@@ -211,6 +211,14 @@ def test_bad_obstacle_spec(spec: str, capsys: pytest.CaptureFixture[str]) -> Non
     assert code == 2 and err.count("\n") == 1 and err.startswith("error: ")
 
 
+def test_bench_hqp_json(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "bench", "--hqp", "--repeat", "10", "--json")
+    assert code == 0
+    rows = json.loads(out)
+    assert {r["level"] for r in rows} == {"velocity", "acceleration"}
+    assert all(r["median_us"] > 0 and r["rows"] > 0 for r in rows)
+
+
 def test_bench_json(capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run(capsys, "bench", "--repeat", "10", "--json", "--arms", "arm3,planar15")
     assert code == 0

@@ -39,6 +39,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument(
+        "--hqp",
+        action="store_true",
+        help="time one hierarchical-QP step instead (7 links, 3 obstacles, both levels; "
+        "with --peers also pink's solve_ik)",
+    )
+    parser.add_argument(
         "--arms",
         default=None,
         help="comma-separated arms (presets or planar<n>); default: the presets and "
@@ -115,6 +121,12 @@ def run(args: argparse.Namespace) -> int:
     """Print the table (or JSON)."""
     if args.startup:
         return _run_startup(args)
+    if args.hqp:
+        from toolkit.solver.hqp_bench import print_bench
+
+        if args.repeat < 10:
+            raise InputError("--repeat must be at least 10")
+        return print_bench(args.repeat, args.peers, args.json)
     from toolkit.benchmark import DEFAULT_ARMS, bench_all, scaling_exponents
 
     if args.repeat < 10:

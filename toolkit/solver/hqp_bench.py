@@ -172,10 +172,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--peers", action="store_true", help="also time pink's solve_ik")
     parser.add_argument("--json", action="store_true", help="print JSON")
     args = parser.parse_args(argv)
-    rows = bench_hqp(args.repeat)
-    if args.peers:
-        rows += bench_pink(args.repeat)
-    if args.json:
+    return print_bench(args.repeat, args.peers, args.json)
+
+
+def print_bench(repeat: int, peers: bool, as_json: bool) -> int:
+    """Time :func:`bench_hqp` (and :func:`bench_pink` with ``peers``) and print the table.
+
+    ``python -m toolkit bench --hqp`` and ``python -m toolkit.solver.hqp_bench`` call this.
+    """
+    rows = bench_hqp(repeat)
+    if peers:
+        rows += bench_pink(repeat)
+    if as_json:
         print(json.dumps([r.as_dict() for r in rows], indent=2))
         return 0
     print(f"{'case':<26}{'level':<14}{'median [µs]':>12}{'rows':>6}{'QPs':>6}")
