@@ -42,6 +42,27 @@ def default_folder(scenario: Scenario) -> Path:
     return Path("out") / slug(scenario.name)
 
 
+def write_run_files(
+    setup: RunSetup, result: SimulationResult, metrics: dict[str, Any], folder: Path
+) -> None:
+    """Write the files of :data:`RUN_FILES` for one run into ``folder``, each atomically.
+
+    ``metrics.json`` (the record of :func:`~toolkit.scenarios.metrics.compute_metrics` and
+    the verdict), ``result.npz``, ``arm.png``, ``timeseries.png`` and ``animation.html``.
+    """
+    result.save(folder / "result.npz")
+    write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+    write_bytes_atomic(folder / "arm.png", arm_figure(setup, result))
+    write_bytes_atomic(folder / "timeseries.png", timeseries_figure(setup, result))
+    export_animation(
+        setup.model,
+        result,
+        folder / "animation.html",
+        setup.obstacles,
+        title=f"{setup.scenario.name} ({metrics['potential']})",
+    )
+
+
 def run_scenario(
     name_or_file: str | Path,
     out: Path | None = None,
@@ -93,17 +114,7 @@ def run_scenario(
         metrics["reproduced"] = reproduced
         metrics["verdict"] = why
         staging = output.staging
-        result.save(staging / "result.npz")
-        write_text_atomic(staging / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-        write_bytes_atomic(staging / "arm.png", arm_figure(setup, result))
-        write_bytes_atomic(staging / "timeseries.png", timeseries_figure(setup, result))
-        export_animation(
-            setup.model,
-            result,
-            staging / "animation.html",
-            setup.obstacles,
-            title=f"{scenario.name} ({metrics['potential']})",
-        )
+        write_run_files(setup, result, metrics, staging)
         if extra_outputs is not None:
             extra_outputs(setup, result, staging)
         output.commit()

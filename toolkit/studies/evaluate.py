@@ -15,13 +15,10 @@ from pathlib import Path
 from typing import Any
 
 from toolkit.errors import ToolkitError
-from toolkit.io_utils import write_bytes_atomic, write_text_atomic
-from toolkit.scenarios.build import RunSetup, build
-from toolkit.scenarios.figures import arm_figure, timeseries_figure
+from toolkit.scenarios.build import build
 from toolkit.scenarios.metrics import compute_metrics, verdict
+from toolkit.scenarios.runner import write_run_files
 from toolkit.scenarios.schema import Scenario
-from toolkit.simulation.result import SimulationResult
-from toolkit.viewer.export import export_animation
 
 _LOG = logging.getLogger(__name__)
 
@@ -34,23 +31,6 @@ ERROR = "error"
 def _json_ready(value: Any) -> Any:
     """The value as JSON gives it back (tuples → lists, numpy scalars → floats)."""
     return json.loads(json.dumps(value, default=float))
-
-
-def _write_run(
-    setup: RunSetup, result: SimulationResult, metrics: dict[str, Any], folder: Path
-) -> None:
-    """The files ``run`` writes, into ``folder``."""
-    result.save(folder / "result.npz")
-    write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-    write_bytes_atomic(folder / "arm.png", arm_figure(setup, result))
-    write_bytes_atomic(folder / "timeseries.png", timeseries_figure(setup, result))
-    export_animation(
-        setup.model,
-        result,
-        folder / "animation.html",
-        setup.obstacles,
-        title=f"{setup.scenario.name} ({metrics['potential']})",
-    )
 
 
 def run_variant(scenario: Scenario, identity: str, staging: str | None = None) -> dict[str, Any]:
@@ -81,7 +61,7 @@ def run_variant(scenario: Scenario, identity: str, staging: str | None = None) -
         record["status"], record["reason"] = metrics["status"], metrics["reason"]
         if staging is not None:
             folder = Path(tempfile.mkdtemp(prefix=f"{identity}.", dir=staging))
-            _write_run(setup, result, record["metrics"], folder)
+            write_run_files(setup, result, record["metrics"], folder)
             record["folder"] = str(folder)
     except ToolkitError as error:
         record["status"], record["reason"] = INVALID, str(error)
