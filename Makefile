@@ -51,7 +51,6 @@ bench: setup
 	$(BIN)/python -m toolkit bench
 
 demo: urdf validate
-	$(BIN)/python -m toolkit sweep fig5_12_k_o --out out/sweeps/fig5_12_k_o --quiet
 	$(BIN)/python -m toolkit demo --out out --force
 
 notebooks: setup

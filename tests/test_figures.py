@@ -175,7 +175,7 @@ def test_report_says_where_w_started_and_names_the_null_space(tmp_path: Path) ->
     )
     row = ReportRow("mine", "thesis", "runs/mine-thesis", "claim", "notes", metrics)
     text = render([row], 1.0, 1)
-    assert "max tracking error after the first 10 % [mm]" in text
+    assert "tracking after 10 % [mm]" in text  # the column says where it is measured from
     assert "O1: link1 from t = 0.05 min" in text and "link link1" not in text
     quiet = ReportRow("w", "none", "runs/w-none", "c", "n", metrics, null_space="p = −w")
     assert quiet.label == "p = −w" and row.label == "thesis"

@@ -79,14 +79,18 @@ def test_every_figure_of_chapter_5_is_shipped_and_builds() -> None:
 
 
 def test_printed_gains_are_kept_beside_the_chosen_ones() -> None:
-    assert load_scenario("fig5_3").printed == {
+    fig5_3 = load_scenario("fig5_3")
+    assert {k: fig5_3.printed[k] for k in ("c1", "c2", "k_o", "k_j", "k_d")} == {
         "c1": 50.0,
         "c2": 100.0,
         "k_o": 50.0,
         "k_j": 6.0,
         "k_d": 1.0,
     }
-    assert load_scenario("fig5_5").printed == {"c1": 2000.0, "c2": 1000.0}
+    assert fig5_3.printed_sources["c1"].startswith("printed for Fig. 5.3")
+    fig5_5 = load_scenario("fig5_5")
+    assert (fig5_5.printed["c1"], fig5_5.printed["c2"]) == (2000.0, 1000.0)
+    assert "case a" in fig5_5.printed_sources["k_o"]  # not printed for 5.5: named as such
     assert load_scenario("fig5_12").printed["level"] == "acceleration"
 
 
@@ -287,8 +291,10 @@ def test_list_command(capsys: pytest.CaptureFixture[str]) -> None:
 def test_report_rendering(tmp_path: Path) -> None:
     from toolkit.scenarios.report import ReportRow, plan, render
 
-    pairs = plan()
-    assert len(pairs) == 30 and ("fig5_5", "thesis") in pairs and ("fig5_2", "none") in pairs
+    runs = plan()
+    kinds = {(r.name, r.kind) for r in runs}
+    assert ("fig5_5", "printed") in kinds and ("fig5_5", "thesis") in kinds
+    assert ("fig5_2", "none") in kinds and ("fig5_14b", "printed") in kinds
     path = tmp_path / "mine.toml"
     path.write_text(MINIMAL)
     rows = []

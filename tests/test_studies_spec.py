@@ -28,10 +28,10 @@ def _sweep(body: str, scenario: str = "fig5_3") -> str:
 
 def test_shipped_sweeps_load_and_resolve() -> None:
     sizes = {name: len(resolve(load_sweep(name))) for name in shipped_sweeps()}
+    cases = ("3", "5", "6a", "6b", "6c", "7a", "7b", "7c", "9", "10", "12", "13")
     assert sizes == {
-        "fig5_12_k_o": 7,
+        **{f"fig5_{case}_k_o": 7 for case in cases},
         "fig5_3_obstacle": 25,
-        "fig5_5_k_o": 7,
         "fig5_7b_clearance": 25,
     }
     for name in shipped_sweeps():
@@ -39,11 +39,13 @@ def test_shipped_sweeps_load_and_resolve() -> None:
 
 
 def test_thesis_gain_over_six_decades() -> None:
-    for name in ("fig5_5_k_o", "fig5_12_k_o"):
+    for name in (n for n in shipped_sweeps() if n.endswith("_k_o")):
         (axis,) = load_sweep(name).axes
         assert axis.key == "control.k_o"
         assert axis.scale == "log"
         assert max(axis.values) / min(axis.values) == pytest.approx(1e6)
+        shipped = load_sweep(name).base["control"]["k_o"]  # the report adds its own run
+        assert min(axis.values) < shipped < max(axis.values), name
     gains = [v.scenario.control["k_o"] for v in resolve(load_sweep("fig5_12_k_o"))]  # type: ignore[union-attr]
     assert 0.01 in [pytest.approx(g) for g in gains] and any(
         g == pytest.approx(10.0) for g in gains
@@ -222,7 +224,9 @@ def test_scenario_reference_errors(tmp_path: Path) -> None:
         parse_sweep('[[axis]]\nkey = "control.k_o"\nvalues = [1]')
     with pytest.raises(SweepError, match="'fig9_9' is not a file, and not one of fig5_2"):
         parse_sweep(_sweep('[[axis]]\nkey = "control.k_o"\nvalues = [1]', "fig9_9"))
-    with pytest.raises(SweepError, match="no sweep 'nope': not a file, and not one of fig5_12_k_o"):
+    with pytest.raises(
+        SweepError, match="no sweep 'nope': not a file, and not one of fig5_10_k_o, fig5_12_k_o"
+    ):
         load_sweep("nope")
 
 

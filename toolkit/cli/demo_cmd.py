@@ -1,4 +1,4 @@
-"""``demo``: every shipped scenario with both potentials, and ``out/REPORT.md``."""
+"""``demo``: the k_o sweeps, every scenario as printed and its variants, ``out/REPORT.md``."""
 
 from __future__ import annotations
 
@@ -12,7 +12,9 @@ from toolkit.text import escape
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
     """Register the command."""
-    parser = commands.add_parser("demo", help="run every shipped scenario, write out/REPORT.md")
+    parser = commands.add_parser(
+        "demo", help="run every scenario as printed and its variants, write out/REPORT.md"
+    )
     parser.add_argument("--out", type=Path, default=Path("out"), help="output folder")
     parser.add_argument("--jobs", type=int, default=default_jobs(), help="processes")
     parser.add_argument(
@@ -26,13 +28,28 @@ def run(args: argparse.Namespace) -> int:
 
     def progress(done: int, total: int, row: ReportRow) -> None:
         m = row.metrics
-        mark = "reproduced" if m["reproduced"] else f"not reproduced ({m['verdict']})"
-        line = f"[{done:2d}/{total}] {row.name:<9} {row.potential:<9} {m['status']:<15} {mark}"
+        mark = "claim holds" if m["reproduced"] else f"claim does not hold ({m['verdict']})"
+        line = f"[{done:2d}/{total}] {row.name:<15} {row.potential:<9} {m['status']:<15} {mark}"
         print(escape(line))
         sys.stdout.flush()
 
+    import logging
+
+    import distributed  # noqa: F401  (configures its loggers on import: quiet them after)
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    print(
+        "the k_o sweeps of every thesis-potential case first (no output until they end), "
+        "then every run"
+    )
+    sys.stdout.flush()
     rows = run_all(args.out, max(1, args.jobs), progress, force=args.force)
+    printed = [r for r in rows if r.potential == "printed" and r.name == r.base]
+    held = sum(r.metrics["reproduced"] for r in printed)
     done = sum(r.metrics["reproduced"] for r in rows)
     report = escape(args.out / "REPORT.md")
-    print(f"{done}/{len(rows)} runs reproduce the thesis's claim; report: {report}")
+    print(
+        f"as printed, {held}/{len(printed)} figures show the thesis's claim; "
+        f"{done}/{len(rows)} runs in all; report: {report}"
+    )
     return 0

@@ -33,6 +33,11 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         help="obstacle potential (default: the scenario's own)",
     )
     parser.add_argument("--no-avoid", action="store_true", help="obstacles passive, not avoided")
+    parser.add_argument(
+        "--as-printed",
+        action="store_true",
+        help="the thesis's own gains, level and solution ([printed]) instead of [control]",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument(
         "--force", action="store_true", help="replace an earlier run's files in the folder"
@@ -83,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
             progress=bar,
             force=args.force,
             max_steps=args.max_steps,
+            printed=args.as_printed,
         )
     finally:
         if bar is not None and bar.shown >= 0:

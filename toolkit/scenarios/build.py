@@ -168,7 +168,9 @@ def build(scenario: Scenario) -> RunSetup:
     tasks: list[Task] = [
         TipPositionTask(trajectory, gain=control["gain"], c1=control["c1"], c2=control["c2"])
     ]
-    if control["level"] == "acceleration":
+    if control["minimum_norm"]:
+        pass  # the second task is not considered: θ̈ = J₁⁺h₁ (5.7 without its second term)
+    elif control["level"] == "acceleration":
         tasks.append(PotentialTask(potentials, [Dissipation(control["k_d"])]))
     elif potentials:
         tasks.append(PotentialTask(potentials, gain=1.0))
@@ -192,6 +194,7 @@ def build(scenario: Scenario) -> RunSetup:
         atol=sim["atol"],
         samples=sim["samples"],
         max_joint_speed=sim["max_joint_speed"],
+        stop_on_collision=sim["stop_on_collision"],
     )
     simulator = Simulator(controller, settings, trajectory, potentials, -q_max, q_max)
     return RunSetup(

@@ -25,9 +25,12 @@ def potential_label(scenario: Scenario) -> str:
 
     Obstacles first (the thesis's midpoint potential P_o (5.12) or the clearance potential),
     then the joint-limit potential P_J (5.13) and the manipulability potential p = −w (5.16);
-    at acceleration level the dissipation D (5.14) always acts. ``"none (minimum norm)"``
-    when nothing does (velocity level without a potential).
+    at acceleration level the dissipation D (5.14) acts unless ``minimum_norm`` is set.
+    ``"none (minimum norm)"`` when nothing does (``minimum_norm``, or velocity level without a
+    potential).
     """
+    if scenario.control.get("minimum_norm"):
+        return "none (minimum norm)"
     parts = []
     if scenario.avoids:
         parts.append(_OBSTACLE_POTENTIALS[scenario.control["potential"]])

@@ -9,11 +9,18 @@ import numpy as np
 
 from toolkit.analysis.manipulability import maximum_manipulability, maximum_manipulability_at
 from toolkit.scenarios.build import TIP_SLACK, TIP_SLACK_RELATIVE, RunSetup
+from toolkit.scenarios.labels import potential_label
 from toolkit.scenarios.schema import Scenario
 from toolkit.simulation.result import SimulationResult
 
 #: Tracking metrics ignore the first part of the run (the initial transient).
 SETTLING_FRACTION = 0.1
+#: The thesis's claim "the tip traces the line" is read at its figures' scale: after the
+#: first 10 % of the run the tip stays within this fraction of the line's length (1 %: about
+#: a line width in figures that show a 1-2 m line across a page).
+FIGURE_TOLERANCE = 0.01
+#: The project's own bar for tracking [m], stricter than any figure shows.
+PROJECT_TOLERANCE = 1e-3
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -40,7 +47,9 @@ def compute_metrics(setup: RunSetup, result: SimulationResult) -> dict[str, Any]
         "scenario": scenario.name,
         "figure": scenario.figure,
         "potential": _potential_label(scenario),
+        "null_space": potential_label(scenario),
         "level": scenario.control["level"],
+        "solver": scenario.control["solver"],
         "status": result.status.code,
         "reason": result.status.reason,
         "stopped_at": result.status.time,
@@ -132,14 +141,47 @@ def _manipulability_reference(setup: RunSetup, result: SimulationResult) -> dict
     }
 
 
-def verdict(setup: RunSetup, metrics: dict[str, Any], max_error: float = 1e-3) -> tuple[bool, str]:
-    """Whether the run shows what the thesis claims for the scenario, and why (or why not)."""
+def line_tolerance(scenario: Scenario) -> float:
+    """The tracking error [m] below which the tip traces the line at the figure's scale."""
+    start, end = np.array(scenario.trajectory["start"]), np.array(scenario.trajectory["end"])
+    return FIGURE_TOLERANCE * float(np.linalg.norm(end - start))
+
+
+def judge(setup: RunSetup, metrics: dict[str, Any]) -> dict[str, Any]:
+    """Both verdicts of a run, computed from its metrics (no verdict is written by hand).
+
+    ``reproduced`` / ``verdict``: whether the run shows what the thesis claims for its figure
+    (:func:`verdict` with the figure-scale tracking of :func:`line_tolerance`);
+    ``within_1mm`` / ``verdict_1mm``: the same with the project's 1 mm bar.
+    """
+    claim, why = verdict(setup, metrics, line_tolerance(setup.scenario))
+    strict, strict_why = verdict(setup, metrics, PROJECT_TOLERANCE)
+    return {
+        "reproduced": claim,
+        "verdict": why,
+        "tracking_tolerance": line_tolerance(setup.scenario),
+        "within_1mm": strict,
+        "verdict_1mm": strict_why,
+    }
+
+
+def verdict(
+    setup: RunSetup, metrics: dict[str, Any], max_error: float = PROJECT_TOLERANCE
+) -> tuple[bool, str]:
+    """Whether the run shows what the thesis claims for the scenario, and why (or why not).
+
+    The run must complete, keep the tip within ``max_error`` [m] of the line after the first
+    10 %, stay inside its joint limits, and show what the figure shows: no overlap with an
+    active obstacle (``avoid``), a crossing of a passive one (``pass_through``,
+    ``expect_hits``), w near (``escape_singularity``) or far below (``stay_singular``) the
+    largest w reachable on the line.
+    """
     expect = setup.scenario.expect
     why: list[str] = []
     if metrics["status"] != "completed":
         why.append(f"{metrics['status']} at t = {metrics['stopped_at']:.3g}")
     if metrics["max_tracking_error"] is None or metrics["max_tracking_error"] >= max_error:
-        why.append("tracking error ≥ 1 mm")
+        why.append(f"tracking error ≥ {1000 * max_error:.3g} mm")
     if metrics["joint_limit_margin_min"] <= 0:
         why.append("a joint limit reached")
     if expect == "avoid" and metrics["collided"]:

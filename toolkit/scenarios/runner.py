@@ -10,10 +10,11 @@ from typing import Any
 
 from toolkit.io_utils import write_bytes_atomic, write_text_atomic
 from toolkit.outputs import OutputFolder
+from toolkit.scenarios.as_printed import as_printed
 from toolkit.scenarios.budget import check_steps
 from toolkit.scenarios.build import RunSetup, build, with_overrides
 from toolkit.scenarios.figures import arm_figure, timeseries_figure
-from toolkit.scenarios.metrics import compute_metrics, verdict
+from toolkit.scenarios.metrics import compute_metrics, judge
 from toolkit.scenarios.registry import load_scenario
 from toolkit.scenarios.schema import Scenario
 from toolkit.simulation.result import SimulationResult
@@ -64,7 +65,7 @@ def write_run_files(
 
 
 def run_scenario(
-    name_or_file: str | Path,
+    name_or_file: str | Path | Scenario,
     out: Path | None = None,
     potential: str | None = None,
     no_avoid: bool = False,
@@ -73,6 +74,7 @@ def run_scenario(
     *,
     force: bool = False,
     max_steps: int | None = None,
+    printed: bool = False,
 ) -> RunOutcome:
     """Simulate a scenario and write its outputs into ``out`` (default ``out/<slug of NAME>``).
 
@@ -83,7 +85,7 @@ def run_scenario(
     are replaced, and ``out`` holds the whole new run, or is left as it was.
 
     Args:
-        name_or_file: A shipped scenario's name or a scenario file.
+        name_or_file: A shipped scenario's name, a scenario file, or a checked scenario.
         out: The output folder (default ``out/<slug of the scenario's name>``).
         potential: Overrides ``[control].potential``.
         no_avoid: Every obstacle passive.
@@ -92,6 +94,8 @@ def run_scenario(
         force: Replace an earlier run's files in ``out``.
         max_steps: Cap on the integration steps (default
             :data:`~toolkit.scenarios.budget.DEFAULT_MAX_STEPS`).
+        printed: Run the scenario as the thesis prints it (``[printed]``,
+            :func:`~toolkit.scenarios.as_printed.as_printed`), before the other overrides.
 
     Raises:
         ScenarioError: A bad scenario (before anything is written).
@@ -100,7 +104,10 @@ def run_scenario(
         OutputError: ``out`` may not be written into (before simulating), or another run
             committed there meanwhile.
     """
-    scenario = with_overrides(load_scenario(name_or_file), potential, no_avoid)
+    scenario = name_or_file if isinstance(name_or_file, Scenario) else load_scenario(name_or_file)
+    if printed:
+        scenario = as_printed(scenario)
+    scenario = with_overrides(scenario, potential, no_avoid)
     check_steps(scenario, max_steps)
     setup = build(scenario)
     with OutputFolder(
@@ -110,9 +117,8 @@ def run_scenario(
             setup.q0, setup.qd0, progress=progress, metadata={"scenario": scenario.name}
         )
         metrics = compute_metrics(setup, result)
-        reproduced, why = verdict(setup, metrics)
-        metrics["reproduced"] = reproduced
-        metrics["verdict"] = why
+        metrics |= judge(setup, metrics)
+        reproduced, why = metrics["reproduced"], metrics["verdict"]
         staging = output.staging
         write_run_files(setup, result, metrics, staging)
         if extra_outputs is not None:

@@ -33,7 +33,11 @@ _TOP = {
     "control",
     "sim",
     "printed",
+    "rationale",
+    "variant_of",
 }
+#: Keys of ``[printed]`` beside the control keys it overrides.
+_PRINTED_EXTRA = {"source", "without_obstacles", "expect"}
 #: What a run should show, for the report's verdict.
 EXPECTATIONS = ("track", "avoid", "pass_through", "escape_singularity", "stay_singular")
 _ARM = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
@@ -70,10 +74,20 @@ _CONTROL = {
     "qd_max_deg",
     "tau_max",
     "qp",
+    "minimum_norm",
 }
 #: QP libraries the hierarchical QP can use (toolkit.solver.qp_backends).
 QP_BACKENDS = ("quadprog", "daqp", "proxsuite", "osqp")
-_SIM = {"integrator", "dt", "samples", "method", "rtol", "atol", "max_joint_speed"}
+_SIM = {
+    "integrator",
+    "dt",
+    "samples",
+    "method",
+    "rtol",
+    "atol",
+    "max_joint_speed",
+    "stop_on_collision",
+}
 SECONDARY = ("obstacles", "joint_limits", "manipulability")
 
 
@@ -109,6 +123,12 @@ class Scenario:
     control: dict[str, Any]
     sim: dict[str, Any]
     printed: dict[str, Any] = field(default_factory=dict)
+    printed_control: dict[str, Any] | None = None
+    printed_sources: dict[str, str] = field(default_factory=dict)
+    printed_without_obstacles: bool = False
+    printed_expect: str | None = None
+    rationale: str = ""
+    variant_of: str = ""
 
     @property
     def avoids(self) -> bool:
@@ -243,13 +263,17 @@ def _obstacle(entry: Any, index: int) -> ObstacleSpec:
     return ObstacleSpec(shape, name, active, vertices=points)
 
 
-def _hqp_control(control: dict[str, Any], solver: str) -> dict[str, Any]:
+#: The keys of the hierarchical QP.
+_HQP_KEYS = ("d_s", "d_watch", "gamma", "k1", "k2", "qd_max_deg", "tau_max", "qp")
+
+
+def _hqp_control(control: dict[str, Any], solver: str, where: str = "[control]") -> dict[str, Any]:
     """The keys of the hierarchical QP (``solver = "hqp"``), checked; refused otherwise."""
-    keys = ("d_s", "d_watch", "gamma", "k1", "k2", "qd_max_deg", "tau_max", "qp")
+    keys = _HQP_KEYS
     if solver != "hqp":
         given = [key for key in keys if key in control]
         if given:
-            raise ScenarioError(f'[control].{given[0]} needs solver = "hqp"')
+            raise ScenarioError(f'{where}.{given[0]} needs solver = "hqp"')
         return {}
     checked: dict[str, Any] = {
         "d_s": _number(control, "d_s", "[control]", False, 0.01),
@@ -270,6 +294,89 @@ def _hqp_control(control: dict[str, Any], solver: str) -> dict[str, Any]:
                 raise ScenarioError(f"[control].{key} must be positive values, got {values!r}")
             checked[key] = values
     return checked
+
+
+def _control(control: dict[str, Any], where: str) -> dict[str, Any]:
+    """``[control]`` (or ``[control]`` with ``[printed]`` laid over it), checked."""
+    _unknown(control, _CONTROL, where)
+    secondary = control.get("secondary", [])
+    if not isinstance(secondary, list | tuple) or any(s not in SECONDARY for s in secondary):
+        raise ScenarioError(
+            f"{where}.secondary must be a list of {', '.join(SECONDARY)}; got {secondary!r}"
+        )
+    minimum_norm = control.get("minimum_norm", False)
+    if not isinstance(minimum_norm, bool):
+        raise ScenarioError(f"{where}.minimum_norm must be true or false, got {minimum_norm!r}")
+    if minimum_norm and secondary:
+        raise ScenarioError(
+            f"{where}.minimum_norm: the second task is not considered, so secondary must be "
+            f"empty; got {list(secondary)!r}"
+        )
+    control_checked: dict[str, Any] = {
+        "level": _choice(control, "level", where, ("acceleration", "velocity"), "acceleration"),
+        "secondary": tuple(secondary),
+        "potential": _choice(control, "potential", where, ("thesis", "clearance"), "thesis"),
+        "solver": _choice(control, "solver", where, ("exact", "chiaverini", "hqp"), "exact"),
+        "minimum_norm": minimum_norm,
+    }
+    control_checked |= _hqp_control(control, control_checked["solver"], where)
+    defaults = {
+        "c1": 50.0,
+        "c2": 100.0,
+        "gain": 10.0,
+        "k_o": 50.0,
+        "k_j": 6.0,
+        "k_d": 1.0,
+        "k_m": 1.0,
+        "eta": 1e-3,
+        "d0": 0.1,
+    }
+    for key, default in defaults.items():
+        control_checked[key] = _number(control, key, where, key == "d0", default)
+    damping = [key for key in ("damping_epsilon", "damping_max") if key in control]
+    if len(damping) == 1:
+        raise ScenarioError(
+            f"{where}.{damping[0]} needs its partner: give both damping_epsilon and damping_max"
+        )
+    for key in damping:
+        control_checked[key] = _number(control, key, where, True)
+    return control_checked
+
+
+def _printed(
+    data: dict[str, Any], raw_control: dict[str, Any]
+) -> tuple[dict[str, Any], dict[str, Any] | None, dict[str, str], bool]:
+    """``[printed]``: the thesis's values where the file uses others.
+
+    Returns the table as written, the control of the as-printed run (``[control]`` with the
+    printed keys laid over it, checked like ``[control]``; ``None`` without ``[printed]``),
+    where each printed value comes from (``[printed.source]``), and whether the as-printed run
+    has no obstacles (``without_obstacles``).
+    """
+    printed = data.get("printed", {})
+    if not isinstance(printed, dict):
+        raise ScenarioError("[printed] must be a table")
+    if not printed:
+        return {}, None, {}, False
+    _unknown(printed, _CONTROL | _PRINTED_EXTRA, "[printed]")
+    sources = printed.get("source", {})
+    if not isinstance(sources, dict) or not all(isinstance(v, str) for v in sources.values()):
+        raise ScenarioError("[printed.source] must be a table of strings")
+    unknown = sorted(set(sources) - (set(printed) - {"source"}))
+    if unknown:
+        raise ScenarioError(f"[printed.source].{unknown[0]} names no key of [printed]")
+    without = printed.get("without_obstacles", False)
+    if not isinstance(without, bool):
+        raise ScenarioError("[printed].without_obstacles must be true or false")
+    overrides = {k: v for k, v in printed.items() if k in _CONTROL}
+    if "solver" not in overrides and raw_control.get("solver") == "hqp":
+        overrides["solver"] = "exact"  # the thesis has no QP: its method is the null-space one
+    merged = {
+        k: v
+        for k, v in raw_control.items()
+        if not (overrides.get("solver", raw_control.get("solver")) != "hqp" and k in _HQP_KEYS)
+    } | overrides
+    return dict(printed), _control(merged, "[printed]"), dict(sources), without
 
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
@@ -346,42 +453,8 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
     names = [o.name for o in obstacles]
     if len(set(names)) != len(names):
         raise ScenarioError(f"obstacle names must be unique, got {names}")
-    control = _table(data, "control")
-    _unknown(control, _CONTROL, "[control]")
-    secondary = control.get("secondary", [])
-    if not isinstance(secondary, list) or any(s not in SECONDARY for s in secondary):
-        raise ScenarioError(
-            f"[control].secondary must be a list of {', '.join(SECONDARY)}; got {secondary!r}"
-        )
-    control_checked: dict[str, Any] = {
-        "level": _choice(
-            control, "level", "[control]", ("acceleration", "velocity"), "acceleration"
-        ),
-        "secondary": tuple(secondary),
-        "potential": _choice(control, "potential", "[control]", ("thesis", "clearance"), "thesis"),
-        "solver": _choice(control, "solver", "[control]", ("exact", "chiaverini", "hqp"), "exact"),
-    }
-    control_checked |= _hqp_control(control, control_checked["solver"])
-    defaults = {
-        "c1": 50.0,
-        "c2": 100.0,
-        "gain": 10.0,
-        "k_o": 50.0,
-        "k_j": 6.0,
-        "k_d": 1.0,
-        "k_m": 1.0,
-        "eta": 1e-3,
-        "d0": 0.1,
-    }
-    for key, default in defaults.items():
-        control_checked[key] = _number(control, key, "[control]", key == "d0", default)
-    damping = [key for key in ("damping_epsilon", "damping_max") if key in control]
-    if len(damping) == 1:
-        raise ScenarioError(
-            f"[control].{damping[0]} needs its partner: give both damping_epsilon and damping_max"
-        )
-    for key in damping:
-        control_checked[key] = _number(control, key, "[control]", True)
+    raw_control = _table(data, "control")
+    control_checked = _control(raw_control, "[control]")
     sim = _table(data, "sim", required=False)
     _unknown(sim, _SIM, "[sim]")
     dt = _time(sim, "dt", "[sim]", 1e-3)
@@ -397,10 +470,14 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         "rtol": _number(sim, "rtol", "[sim]", True, 1e-7),
         "atol": _number(sim, "atol", "[sim]", True, 1e-9),
         "max_joint_speed": _number(sim, "max_joint_speed", "[sim]", True, 1e4),
+        "stop_on_collision": sim.get("stop_on_collision", False),
     }
-    printed = data.get("printed", {})
-    if not isinstance(printed, dict):
-        raise ScenarioError("[printed] must be a table")
+    if not isinstance(sim_checked["stop_on_collision"], bool):
+        raise ScenarioError("[sim].stop_on_collision must be true or false")
+    printed, printed_control, sources, without = _printed(data, raw_control)
+    printed_expect = None
+    if "expect" in printed:
+        printed_expect = _choice(printed, "expect", "[printed]", EXPECTATIONS, "track")
     return Scenario(
         name=name,
         description=_text(data, "description", "scenario", ""),
@@ -415,7 +492,13 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         obstacles=obstacles,
         control=control_checked,
         sim=sim_checked,
-        printed=dict(printed),
+        printed=printed,
+        printed_control=printed_control,
+        printed_sources=sources,
+        printed_without_obstacles=without,
+        printed_expect=printed_expect,
+        rationale=_text(data, "rationale", "scenario", ""),
+        variant_of=_text(data, "variant_of", "scenario", ""),
     )
 
 

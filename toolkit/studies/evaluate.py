@@ -16,7 +16,7 @@ from typing import Any
 
 from toolkit.errors import ToolkitError
 from toolkit.scenarios.build import build
-from toolkit.scenarios.metrics import compute_metrics, verdict
+from toolkit.scenarios.metrics import compute_metrics, judge
 from toolkit.scenarios.runner import write_run_files
 from toolkit.scenarios.schema import Scenario
 
@@ -56,7 +56,7 @@ def run_variant(scenario: Scenario, identity: str, staging: str | None = None) -
         setup = build(scenario)
         result = setup.simulator.run(setup.q0, setup.qd0, metadata={"scenario": scenario.name})
         metrics = compute_metrics(setup, result)
-        metrics["reproduced"], metrics["verdict"] = verdict(setup, metrics)
+        metrics |= judge(setup, metrics)
         record["metrics"] = _json_ready(metrics)
         record["status"], record["reason"] = metrics["status"], metrics["reason"]
         if staging is not None:
