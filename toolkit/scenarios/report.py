@@ -10,7 +10,7 @@ import math
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -85,6 +85,13 @@ def _run(job: tuple[PlannedRun, str, bool]) -> ReportRow:
     )
 
 
+def _cost(run: PlannedRun) -> float:
+    """A rough cost of a run, to order the work: steps × joints, × 3 for the HQP."""
+    scenario = run.scenario()
+    steps = scenario.trajectory["duration"] / scenario.sim["dt"]
+    return steps * len(scenario.arm["q0_deg"]) * (3.0 if run.kind == "hqp" else 1.0)
+
+
 def gain_sweeps() -> list[str]:
     """The shipped sweeps of the thesis potential's k_o (``NAME_k_o``)."""
     from toolkit.studies.spec import shipped_sweeps
@@ -144,11 +151,17 @@ def run_all(
     work = [(run, str(out), force) for run in planned]
     rows: list[ReportRow] = []
     if jobs > 1:
+        # the costliest runs first, so that no long run is left alone at the end; the rows
+        # come back in plan order
+        order = sorted(range(len(work)), key=lambda i: -_cost(planned[i]))
+        done: dict[int, ReportRow] = {}
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for row in pool.map(_run, work):
-                rows.append(row)
+            futures = {pool.submit(_run, work[i]): i for i in order}
+            for future in as_completed(futures):
+                done[futures[future]] = future.result()
                 if progress is not None:
-                    progress(len(rows), len(work), row)
+                    progress(len(done), len(work), done[futures[future]])
+        rows = [done[i] for i in range(len(work))]
     else:
         for job in work:
             rows.append(_run(job))
@@ -202,9 +215,11 @@ def _manipulability_course(m: dict[str, Any]) -> str:
 
 
 def _status(m: dict[str, Any], unit: str) -> str:
+    """The run's status; for a run that stopped: when, and why (the simulator's reason)."""
     if m["status"] == "completed":
         return "completed"
-    return f"{m['status']} at t = {m['stopped_at']:.3g} {unit}"
+    reason = str(m.get("reason") or "").replace("|", "\\|")
+    return f"{m['status']} at t = {m['stopped_at']:.3g} {unit}" + (f": {reason}" if reason else "")
 
 
 def _claim(m: dict[str, Any]) -> str:

@@ -190,6 +190,21 @@ def gain_lines(studies: list[GainStudy]) -> list[str]:
                 cells.append(short.get(row.failure, row.failure) + when)
         lines.append(f"| {study.case} | " + " | ".join(cells) + f" | {study.conclusion} |")
     lines += ["", "Times in parentheses: when the run stopped, in the scenario's unit.", ""]
+    limited = [s.case for s in studies if any(r.failure == "joint-limit barrier" for r in s.rows)]
+    if limited:
+        lines += [
+            "The joint-limit barrier stopped runs of "
+            + ", ".join(limited)
+            + ": there k_J (5.13) bears on the verdict as well, and a sweep of k_J is the next "
+            "study (`sweep` with `control.k_j` as an axis).",
+            "",
+        ]
+    else:
+        lines += [
+            "No run of any of these sweeps stopped at the joint-limit barrier (5.13), so k_J "
+            "decides none of these verdicts; the demo runs no k_J sweep.",
+            "",
+        ]
     return lines
 
 
