@@ -10,6 +10,7 @@ All positions are in plane coordinates (metres along e1, e2 of
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Hashable
 from functools import cached_property
 from typing import TYPE_CHECKING, TypeVar
@@ -26,6 +27,10 @@ if TYPE_CHECKING:
     from toolkit.collision.scene import CollisionScene, LinkObstacleDistances
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: The frame origin, the default point of :meth:`Configuration.point_jacobian` and co.
+_ORIGIN = (0.0, 0.0, 0.0)
+#: (p₂, p₁) * _TURN = (−p₂, p₁): the in-plane quarter turn of a reversed point.
+_TURN = np.array([-1.0, 1.0])
 
 
 _T = TypeVar("_T")
@@ -54,7 +59,8 @@ def _vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
     array = np.array(values, dtype=float).reshape(-1)
     if array.shape != (n,):
         raise ConfigurationError(f"{what} has {array.size} entries, expected {n} (one per joint)")
-    if not np.all(np.isfinite(array)):
+    # A finite sum means finite entries (a sum of finite values overflows only past 1e308).
+    if not (math.isfinite(array.sum()) or np.isfinite(array).all()):
         raise ConfigurationError(f"{what} has non-finite entries: {array.tolist()}")
     array.setflags(write=False)
     return array
@@ -92,8 +98,14 @@ class Configuration:
         self._midpoint_parents = np.array(
             [int(frames[i].parentJoint) for i in model.midpoint_frame_ids], dtype=int
         )
+        #: [midpoint, 1, j]: whether joint j moves midpoint i (it comes before the point).
+        self._midpoint_moves = (
+            np.arange(model.dof)[None, :] < self._midpoint_parents[:, None]
+        )[:, None, :]
         #: Whether every joint is revolute (the O(n) manipulability gradient applies).
         self._all_revolute = all(kind == "revolute" for kind in model.chain.joint_types)
+        #: Whether the model has gravity (read once: pinocchio converts it on every access).
+        self._gravity = bool(np.any(model.model.gravity.linear))
         self._zeros = np.zeros(model.dof)
         self._zeros.setflags(write=False)
         self.update(q, qd)
@@ -182,7 +194,7 @@ class Configuration:
     def point_jacobian(
         self,
         frame_id: int,
-        point: npt.ArrayLike = (0.0, 0.0, 0.0),
+        point: npt.ArrayLike = _ORIGIN,
         orientation: bool = False,
     ) -> np.ndarray:
         r"""Jacobian of a point fixed in a frame, in plane coordinates.
@@ -200,8 +212,8 @@ class Configuration:
         J6 = np.asarray(
             pin.getFrameJacobian(self.model.model, self.data, frame_id, _WORLD)
         ).reshape(6, -1)
-        local = np.asarray(point, dtype=float)
-        if local.any():
+        local = None if point is _ORIGIN else np.asarray(point, dtype=float)
+        if local is not None and local.any():
             linear = point_jacobian_from_frame(J6, self.data.oMf[frame_id].rotation @ local)
         else:
             linear = J6[:3]
@@ -229,10 +241,13 @@ class Configuration:
 
         .. math:: J_{p}[:, j] = B^T (v_j + \omega_j \times p)
         """
-        return self._points_jacobians(self._midpoint_world, self._midpoint_parents)
+        return self._points_jacobians(self._midpoint_world, self._midpoint_moves)
 
-    def _points_jacobians(self, points: np.ndarray, parents: np.ndarray) -> np.ndarray:
-        """(P, 2, n) Jacobians of world points (P, 3) riding on Pinocchio joints ``parents``.
+    def _points_jacobians(self, points: np.ndarray, moves: np.ndarray) -> np.ndarray:
+        """(P, 2, n) Jacobians of world points (P, 3); ``moves`` (P, 1, n) masks the joints.
+
+        ``moves[i, 0, j]`` says whether joint j moves point i (comes before the Pinocchio
+        joint the point rides on).
 
         In a planar chain every ω_j is w_j n (w_j = n·ω_j: ±1 for a revolute joint, 0 for a
         prismatic one), so in plane coordinates B^T(ω_j × p) = w_j (−p₂, p₁).
@@ -242,9 +257,9 @@ class Configuration:
         v = plane.to_plane(J[:3])
         w = plane.normal @ J[3:]
         p = points @ plane.basis
-        perpendicular = np.stack([-p[:, 1], p[:, 0]], axis=1)
+        perpendicular = p[:, ::-1] * _TURN  # (−p₂, p₁)
         jacobians = v[None, :, :] + perpendicular[:, :, None] * w[None, None, :]
-        jacobians *= (np.arange(w.size)[None, :] < parents[:, None])[:, None, :]
+        jacobians *= moves
         return jacobians
 
     @_state_property
@@ -258,7 +273,7 @@ class Configuration:
         return self.point_jacobian(self.model.tip_frame_id, orientation=True)
 
     def point_jdot_qdot(
-        self, frame_id: int, point: npt.ArrayLike = (0.0, 0.0, 0.0), orientation: bool = False
+        self, frame_id: int, point: npt.ArrayLike = _ORIGIN, orientation: bool = False
     ) -> np.ndarray:
         r"""J̇q̇ of a point fixed in a frame: its acceleration when q̈ = 0 (eq. 5.3).
 
@@ -270,8 +285,8 @@ class Configuration:
         model, data = self.model.model, self.data
         acceleration = pin.getFrameClassicalAcceleration(model, data, frame_id, _WORLD)
         alpha = acceleration.angular
-        local = np.asarray(point, dtype=float)
-        if local.any():
+        local = None if point is _ORIGIN else np.asarray(point, dtype=float)
+        if local is not None and local.any():
             omega = pin.getFrameVelocity(model, data, frame_id, _WORLD).angular
             offset = data.oMf[frame_id].rotation @ local
             linear = acceleration.linear + cross(alpha, offset) + cross(omega, cross(omega, offset))
@@ -424,7 +439,7 @@ class Configuration:
     @_state_property
     def gravity_torques(self) -> np.ndarray:
         """g(q) (eq. 3.47) [N m]; zero unless the model was loaded with gravity."""
-        if not np.any(self.model.model.gravity.linear):
+        if not self._gravity:
             return np.zeros(self.model.dof)
         return np.array(pin.computeGeneralizedGravity(self.model.model, self._dynamics, self.q))
 
@@ -444,7 +459,7 @@ class Configuration:
             torque: τ, one entry per joint [N m].
         """
         tau = np.asarray(torque, dtype=float)
-        if np.any(self.model.model.gravity.linear):
+        if self._gravity:
             tau = tau + self.gravity_torques
         qdd = pin.aba(self.model.model, self._dynamics, self.q, self.qd, tau)
         return np.array(qdd, dtype=float).reshape(-1)

@@ -101,26 +101,26 @@ class ThesisObstaclePotential:
         gradient = np.empty((P, len(self.obstacles), 2))
         if self._rectangles.size:
             # Elementwise 2×2 products (a stacked matmul would call BLAS once per pair).
+            R = self._rectangles.size
             x = points[:, None, 0] - self._rectangle_centers[:, 0]
             y = points[:, None, 1] - self._rectangle_centers[:, 1]
-            scaled = np.stack(
-                [
-                    (x * self._r00 + y * self._r10) * self._inverse_half[:, 0],
-                    (x * self._r01 + y * self._r11) * self._inverse_half[:, 1],
-                ],
-                axis=-1,
-            )
+            scaled = np.empty((P, R, 2))
+            scaled[..., 0] = (x * self._r00 + y * self._r10) * self._inverse_half[:, 0]
+            scaled[..., 1] = (x * self._r01 + y * self._r11) * self._inverse_half[:, 1]
             s2 = scaled * scaled
             s4 = s2 * s2
-            value[:, self._rectangles] = (s4 * s4).sum(axis=-1)
             local = (EXPONENT * s4 * s2 * scaled) * self._inverse_half
-            gradient[:, self._rectangles] = np.stack(
-                [
-                    self._r00 * local[..., 0] + self._r01 * local[..., 1],
-                    self._r10 * local[..., 0] + self._r11 * local[..., 1],
-                ],
-                axis=-1,
-            )
+            local_x, local_y = local[..., 0], local[..., 1]
+            if self._circles.size:  # rectangles and circles: fill the rectangles' columns
+                value[:, self._rectangles] = (s4 * s4).sum(axis=-1)
+                rotated = np.empty((P, R, 2))
+            else:
+                value = (s4 * s4).sum(axis=-1)
+                rotated = gradient
+            rotated[..., 0] = self._r00 * local_x + self._r01 * local_y
+            rotated[..., 1] = self._r10 * local_x + self._r11 * local_y
+            if self._circles.size:
+                gradient[:, self._rectangles] = rotated
         if self._circles.size:
             offset = points[:, None, :] - self._circle_centers
             rho2 = (offset * offset).sum(axis=-1) * self._inverse_r2

@@ -160,7 +160,8 @@ class Simulator:
             ) from None
         except ToolkitError as error:
             raise _StageError(SimulationStatus("failed", str(error), t)) from None
-        if not np.all(np.isfinite(dx)):
+        # a finite sum means finite entries; otherwise look entry by entry (an overflow)
+        if not (math.isfinite(dx.sum()) or np.isfinite(dx).all()):
             raise _StageError(SimulationStatus("blow_up", "non-finite derivative", t))
         return dx
 

@@ -24,6 +24,7 @@ interact. With J_k = I the two strategies coincide.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -105,8 +106,8 @@ class PrioritySolver:
         )
         inversions = []
         for index, level in enumerate(levels):
-            J = np.atleast_2d(np.asarray(level.jacobian, dtype=float))
-            b = np.atleast_1d(np.asarray(level.target, dtype=float))
+            J = _matrix(level.jacobian)
+            b = _vector(level.target)
             if J.shape[1] != n or J.shape[0] != b.size:
                 raise InputError(
                     f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
@@ -128,7 +129,7 @@ class PrioritySolver:
                 projected = J if projector is None else J @ projector
                 inversion = inverter(projected)
                 x = x + inversion.inverse @ residual
-                left = np.eye(n) if projector is None else projector
+                left = _identity(n) if projector is None else projector
                 projector = left - inversion.inverse @ projected
                 orthogonal = orthogonal and inversion.damping == 0.0
             else:
@@ -136,7 +137,7 @@ class PrioritySolver:
                 step = inversion.inverse @ residual
                 x = x + (step if projector is None else projector @ step)
                 projector = _shrink(np.eye(n) if projector is None else projector, J)
-            if projector is not None and np.max(np.abs(projector)) < 1e-10:
+            if projector is not None and np.abs(projector).max() < 1e-10:
                 # No null space left (n ≤ rank, e.g. n = 1): what remains is round-off, which
                 # the next level's relative pseudoinverse tolerance would blow up.
                 projector = np.zeros((n, n))
@@ -146,15 +147,46 @@ class PrioritySolver:
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
 
 
+def _matrix(values: object) -> np.ndarray:
+    """``values`` as a 2-D float array (no copy when it already is one)."""
+    if type(values) is np.ndarray and values.ndim == 2 and values.dtype == np.float64:
+        return values
+    return np.atleast_2d(np.asarray(values, dtype=float))
+
+
+def _vector(values: object) -> np.ndarray:
+    """``values`` as a 1-D float array, at least one entry (no copy when it already is one)."""
+    if type(values) is np.ndarray and values.ndim == 1 and values.dtype == np.float64:
+        return values
+    return np.atleast_1d(np.asarray(values, dtype=float))
+
+
+#: Read-only identities by size (the first level's "projector" before any level).
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
+def _identity(n: int) -> np.ndarray:
+    """The read-only n×n identity, made once per n."""
+    eye = _IDENTITIES.get(n)
+    if eye is None:
+        eye = _IDENTITIES[n] = np.eye(n)
+        eye.setflags(write=False)
+    return eye
+
+
 def _finite(array: np.ndarray) -> bool:
     """Whether every entry is finite (a sum is, unless an entry is not or it overflows)."""
-    return bool(np.isfinite(array.sum())) or bool(np.all(np.isfinite(array)))
+    return math.isfinite(array.sum()) or bool(np.isfinite(array).all())
 
 
 def _is_identity(J: np.ndarray) -> bool:
     """Whether the square matrix J is exactly the identity."""
     n = J.shape[0]
-    return J.shape == (n, n) and np.count_nonzero(J) == n and bool(np.all(J.diagonal() == 1.0))
+    if J.shape != (n, n):
+        return False
+    if J is _IDENTITIES.get(n):
+        return True
+    return np.count_nonzero(J) == n and bool((J.diagonal() == 1.0).all())
 
 
 def _identity_level(
@@ -171,8 +203,9 @@ def _identity_level(
         return None, x
     n = projector.shape[0]
     if strategy == "exact":
-        rank = round(float(np.trace(projector)))
-        sigma = np.concatenate([np.ones(rank), np.zeros(n - rank)])
+        rank = round(float(projector.trace()))
+        sigma = np.zeros(n)
+        sigma[:rank] = 1.0
         inversion = Inversion(projector, sigma, 0.0, rank)
     else:
         inversion = Inversion(np.eye(n), np.ones(n), 0.0, n)
