@@ -99,9 +99,8 @@ class Configuration:
             [int(frames[i].parentJoint) for i in model.midpoint_frame_ids], dtype=int
         )
         #: [midpoint, 1, j]: whether joint j moves midpoint i (it comes before the point).
-        self._midpoint_moves = (
-            np.arange(model.dof)[None, :] < self._midpoint_parents[:, None]
-        )[:, None, :]
+        moves = np.arange(model.dof)[None, :] < self._midpoint_parents[:, None]
+        self._midpoint_moves = moves[:, None, :]
         #: Whether every joint is revolute (the O(n) manipulability gradient applies).
         self._all_revolute = all(kind == "revolute" for kind in model.chain.joint_types)
         #: Whether the model has gravity (read once: pinocchio converts it on every access).
