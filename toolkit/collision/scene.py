@@ -209,6 +209,54 @@ class CollisionScene:
             )
         return result
 
+    def _require_in_plane(self, flat_normal: np.ndarray, distance: np.ndarray) -> None:
+        """Raise :class:`DistanceError` when a pair's normal (pairs × 3) leaves the plane."""
+        n_links, n_obstacles = distance.shape
+        out_of_plane = np.abs(flat_normal @ self.model.plane.normal).reshape(n_links, n_obstacles)
+        if out_of_plane.max() > _IN_PLANE:
+            bad = np.unravel_index(int(np.argmax(out_of_plane)), out_of_plane.shape)
+            normal = flat_normal.reshape(n_links, n_obstacles, 3)
+            raise DistanceError(
+                f"coal resolved link '{self.capsules[int(bad[0])].link}' and obstacle "
+                f"'{self.obstacles[int(bad[1])].name}' along the plane normal (normal "
+                f"{np.round(normal[bad], 6).tolist()}, d = {distance[bad]:.6g} m); "
+                "the distance is not an in-plane one"
+            )
+
+    def signed_distances(self, model_data: pin.Data) -> np.ndarray:
+        """(L, O) the signed distances d of :meth:`compute` [m], and nothing else.
+
+        The same coal queries and checks (an implausible answer retried, a normal out of
+        the plane refused), without witness points and gradients: for what needs only d,
+        such as the simulator's per-step minima and its records.
+
+        Args:
+            model_data: Pinocchio data after forward kinematics at the configuration.
+        """
+        n_links, n_obstacles = len(self.capsules), len(self.obstacles)
+        if not n_obstacles:
+            return np.zeros((n_links, 0))
+        pin.updateGeometryPlacements(
+            self.model.model, model_data, self.geometry_model, self.geometry_data
+        )
+        pin.computeDistances(self.geometry_model, self.geometry_data)
+        results = self.geometry_data.distanceResults
+        flat_distance = np.array([result.min_distance for result in results])
+        flat_normal = np.array([result.normal for result in results])
+        plausible = (
+            np.isfinite(flat_distance)
+            & (np.abs(flat_distance) < _IMPLAUSIBLE)
+            & (np.abs(np.sqrt(np.einsum("pk,pk->p", flat_normal, flat_normal)) - 1.0) < 1e-6)
+        )
+        if not plausible.all():
+            for pair in np.flatnonzero(~plausible):
+                retried = self._retry(int(pair))
+                flat_distance[pair] = retried.min_distance
+                flat_normal[pair] = retried.normal
+        distance = flat_distance.reshape(n_links, n_obstacles)
+        self._require_in_plane(flat_normal, distance)
+        return distance
+
     @property
     def link_names(self) -> tuple[str, ...]:
         """Links with a capsule, root to tip."""
@@ -257,23 +305,14 @@ class CollisionScene:
             & (np.abs(flat_distance) < _IMPLAUSIBLE)
             & (np.abs(np.sqrt(np.einsum("pk,pk->p", flat_normal, flat_normal)) - 1.0) < 1e-6)
         )
-        for pair in np.flatnonzero(~plausible):
+        for pair in () if plausible.all() else np.flatnonzero(~plausible):
             retried = self._retry(int(pair))
             flat_distance[pair] = retried.min_distance
             flat_normal[pair] = retried.normal
             flat_p1[pair] = retried.getNearestPoint1()
             flat_p2[pair] = retried.getNearestPoint2()
         distance = flat_distance.reshape(n_links, n_obstacles)
-        out_of_plane = np.abs(flat_normal @ plane.normal).reshape(n_links, n_obstacles)
-        if np.any(out_of_plane > _IN_PLANE):
-            bad = np.unravel_index(int(np.argmax(out_of_plane)), out_of_plane.shape)
-            normal = flat_normal.reshape(n_links, n_obstacles, 3)
-            raise DistanceError(
-                f"coal resolved link '{self.capsules[int(bad[0])].link}' and obstacle "
-                f"'{self.obstacles[int(bad[1])].name}' along the plane normal (normal "
-                f"{np.round(normal[bad], 6).tolist()}, d = {distance[bad]:.6g} m); "
-                "the distance is not an in-plane one"
-            )
+        self._require_in_plane(flat_normal, distance)
         # ∂d/∂q = −nᵀ J_{p₁} with J_{p₁}[:, j] = v_j + ω_j × p₁ from the world joint
         # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
         # (2-D products throughout: a stacked matmul would call BLAS once per link.)

@@ -427,6 +427,24 @@ class Configuration:
             raise InputError("this configuration has no collision scene (pass scene=...)")
         return self.scene.compute(self.data, self.q)
 
+    @_state_property
+    def signed_distances(self) -> np.ndarray:
+        """(L, O) the signed distance d of every link–obstacle pair [m] (:attr:`distances`).
+
+        Read from :attr:`distances` when those were computed for this state; otherwise only
+        the distances are computed (:meth:`CollisionScene.signed_distances`: the same coal
+        queries, no witness points or gradients), for what needs d alone.
+
+        Raises:
+            InputError: When the configuration was made without a scene.
+        """
+        computed = self.__dict__.get("distances")
+        if computed is not None:
+            return computed.distance
+        if self.scene is None:
+            raise InputError("this configuration has no collision scene (pass scene=...)")
+        return self.scene.signed_distances(self.data)
+
     # --- dynamics ------------------------------------------------------------------
 
     @_state_property

@@ -7,6 +7,7 @@ the next step), so checking a step costs no kinematics of its own.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -17,6 +18,11 @@ from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 from toolkit.potentials.base import Potential
 from toolkit.simulation.result import SimulationStatus
+
+
+def _finite(values: np.ndarray) -> bool:
+    """Whether every entry is finite (a finite sum says so, unless the sum overflowed)."""
+    return math.isfinite(values.sum()) or bool(np.isfinite(values).all())
 
 
 @dataclass
@@ -78,7 +84,7 @@ class StepMonitor:
             qd: The joint velocities (at velocity level, the controller's output).
         """
         q = state.q
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        if not (_finite(q) and _finite(qd)):
             return SimulationStatus("blow_up", "the state is not finite", t)
         fastest = int(np.argmax(np.abs(qd)))
         if abs(qd[fastest]) > self.max_joint_speed:
@@ -89,9 +95,9 @@ class StepMonitor:
                 t,
                 f"joint '{name}'",
             )
-        outside = np.flatnonzero((q <= self.lower) | (q >= self.upper))
-        if outside.size:
-            i = int(outside[0])
+        outside = (q <= self.lower) | (q >= self.upper)
+        if outside.any():
+            i = int(np.flatnonzero(outside)[0])
             name = self.model.joint_names[i]
             return SimulationStatus(
                 "joint_limit",
@@ -111,15 +117,18 @@ class StepMonitor:
         return None
 
     def _check_collisions(self, t: float, state: Configuration) -> SimulationStatus | None:
-        distances = state.distances
-        minima = distances.minimum_by_obstacle()
+        distance = state.signed_distances  # (links, obstacles); no gradients needed here
+        minima = distance.min(axis=0).tolist() if distance.shape[0] else [0.0] * distance.shape[1]
+        scene: CollisionScene = self.scene  # type: ignore[assignment]
         stop = None
-        for k, name in enumerate(distances.obstacle_names):
-            self.collisions.minimum[name] = min(self.collisions.minimum[name], float(minima[k]))
+        smallest = self.collisions.minimum
+        for k, name in enumerate(scene.obstacle_names):
+            if minima[k] < smallest[name]:
+                smallest[name] = minima[k]
             if minima[k] < 0.0:
-                link = distances.link_names[int(np.argmin(distances.distance[:, k]))]
+                link = scene.link_names[int(np.argmin(distance[:, k]))]
                 self.collisions.first.setdefault(name, (t, link, float(minima[k])))
-                if self.stop_on_collision and self.scene.obstacles[k].active and stop is None:  # type: ignore[union-attr]
+                if self.stop_on_collision and scene.obstacles[k].active and stop is None:
                     stop = SimulationStatus(
                         "collision",
                         f"link '{link}' overlaps obstacle '{name}' by {-minima[k]:.4g} m",

@@ -325,9 +325,9 @@ class Simulator:
         desired = self.trajectory.position(t) if self.trajectory is not None else state.tip_position
         scene = self.monitor.scene
         minima = (
-            state.distances.minimum_by_obstacle()
-            if scene is not None and scene.obstacles
-            else np.zeros(0)
+            state.signed_distances.min(axis=0)
+            if scene is not None and scene.obstacles and scene.capsules
+            else np.zeros(len(scene.obstacles) if scene is not None else 0)
         )
         return {
             "t": t,
