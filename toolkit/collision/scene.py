@@ -32,7 +32,6 @@ import pinocchio as pin
 
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
 from toolkit.errors import InputError, ToolkitError
-from toolkit.kinematics.spatial import cross
 from toolkit.model.planar_model import PlanarModel
 from toolkit.obstacles.shapes import Obstacle
 
@@ -159,6 +158,8 @@ class CollisionScene:
                 self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
                 self._pairs.append((i, k))
         self.geometry_data = self.make_geometry_data()
+        self._link_names = tuple(c.link for c in self.capsules)
+        self._obstacle_names = tuple(o.name for o in self.obstacles)
         #: [link, j]: whether joint j moves the link (it comes before the link's joint).
         self._moves = np.arange(model.dof)[None, :] < np.array(
             [c.joint_id for c in self.capsules], dtype=int
@@ -260,12 +261,12 @@ class CollisionScene:
     @property
     def link_names(self) -> tuple[str, ...]:
         """Links with a capsule, root to tip."""
-        return tuple(c.link for c in self.capsules)
+        return self._link_names
 
     @property
     def obstacle_names(self) -> tuple[str, ...]:
         """Obstacle names, in order."""
-        return tuple(o.name for o in self.obstacles)
+        return self._obstacle_names
 
     def compute(self, model_data: pin.Data, q: np.ndarray) -> LinkObstacleDistances:
         """All pairs at the configuration whose forward kinematics ``model_data`` holds.
@@ -317,7 +318,12 @@ class CollisionScene:
         # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
         # (2-D products throughout: a stacked matmul would call BLAS once per link.)
         J = np.asarray(model_data.J).reshape(6, -1)
-        moment = cross(flat_p1, flat_normal)
+        moment = np.empty((pairs, 3))  # p₁ × n, component by component (as kinematics' cross)
+        p1x, p1y, p1z = flat_p1.T
+        nx, ny, nz = flat_normal.T
+        moment[:, 0] = p1y * nz - p1z * ny
+        moment[:, 1] = p1z * nx - p1x * nz
+        moment[:, 2] = p1x * ny - p1y * nx
         gradient = -(flat_normal @ J[:3] + moment @ J[3:]).reshape(n_links, n_obstacles, n)
         gradient *= self._moves[:, None, :]
         shape = (n_links, n_obstacles, 2)
@@ -330,6 +336,6 @@ class CollisionScene:
             obstacle_points=obstacle_points,
             normals=normals,
             gradient=gradient,
-            link_names=self.link_names,
-            obstacle_names=self.obstacle_names,
+            link_names=self._link_names,
+            obstacle_names=self._obstacle_names,
         )

@@ -184,5 +184,10 @@ def timeseries_plot(setup: RunSetup, result: SimulationResult) -> plt.Figure:
     for axis in axes:
         axis.grid(alpha=0.3)
     error_axis.set_title(_title(setup, result), fontsize=9)
-    figure.tight_layout()
+    # Fixed margins in inches (what tight_layout finds for these labels), without the
+    # extra draw tight_layout makes to measure them: half the cost of the figure.
+    height = 2.0 * rows + 0.6
+    figure.subplots_adjust(
+        left=0.13, right=0.975, top=1.0 - 0.5 / height, bottom=0.45 / height, hspace=0.12
+    )
     return figure

@@ -28,6 +28,7 @@ The formulation never calls a QP library: each QP is a
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -36,6 +37,19 @@ import numpy.typing as npt
 
 from toolkit.errors import InputError
 from toolkit.solver.qp_backends import QPBackend, QuadraticProgram, backend
+
+#: The smallest positive normal float (np.finfo is slow to ask on every call).
+_TINY = float(np.finfo(float).tiny)
+
+
+def _finite(array: np.ndarray) -> bool:
+    """Whether every entry is finite (a finite sum says so, unless the sum overflowed)."""
+    return math.isfinite(array.sum()) or bool(np.isfinite(array).all())
+
+
+def _norm(vector: np.ndarray) -> float:
+    """‖v‖ as ``np.linalg.norm`` computes it for a real vector, √(v·v)."""
+    return math.sqrt(float(vector @ vector))
 
 
 def _matrix(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
@@ -103,7 +117,7 @@ class HQPLevel:
         b_ = _vector(b, A_.shape[0], f"level '{name}' b")
         h_ = _vector(h, G_.shape[0], f"level '{name}' h")
         for what, array in (("A", A_), ("b", b_), ("G", G_), ("h", h_)):
-            if not np.all(np.isfinite(array)):
+            if not _finite(array):
                 raise InputError(f"level '{name}': {what} has non-finite entries")
         lo = None if lower is None else _vector(lower, n, f"level '{name}' lower")
         up = None if upper is None else _vector(upper, n, f"level '{name}' upper")
@@ -261,7 +275,7 @@ class HierarchicalQP:
                 level.name,
                 level.A @ x - level.b,
                 np.maximum(G @ x - h, 0.0),
-                max(1.0, float(np.linalg.norm(level.b)), float(np.linalg.norm(h))),
+                max(1.0, _norm(level.b), _norm(h)),
             )
             for level, (G, h) in zip(levels, rows, strict=True)
         )
@@ -275,7 +289,7 @@ class HierarchicalQP:
     def _feasible(self, G: np.ndarray, h: np.ndarray, x: np.ndarray) -> bool:
         if h.size == 0:
             return True
-        return bool(np.all(G @ x <= h + self._slack_room(h)))
+        return bool((G @ x <= h + self._slack_room(h)).all())
 
     def _level(
         self,
@@ -294,8 +308,8 @@ class HierarchicalQP:
         residual = b - A @ x
         if AZ.shape[0]:
             U, sigma, Vt = np.linalg.svd(AZ, full_matrices=True)
-            top = max(float(sigma[0]), np.finfo(float).tiny)
-            rank = int(np.sum(sigma > self.rcond * top))
+            top = max(float(sigma[0]), _TINY)
+            rank = int(np.count_nonzero(sigma > self.rcond * top))
             inverse = 1.0 / sigma[:rank]
             z = Vt[:rank].T @ (inverse * (U[:, :rank].T @ residual))
             scale = top**2

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from toolkit.errors import InputError
+from toolkit.kinematics.spatial import cross
 from toolkit.obstacles.shapes import Circle, Obstacle
 
 if TYPE_CHECKING:
@@ -88,6 +89,8 @@ class ClearanceConstraint:
             )
         self.name = name
         self._vertex_cache: dict[int, tuple[Obstacle, np.ndarray]] = {}
+        #: Per scene (by id, the scene kept so that the id stays its own): active obstacles.
+        self._active: dict[int, tuple[CollisionScene, np.ndarray]] = {}
 
     def _pairs(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """Indices (link, obstacle) of the watched pairs with an active obstacle."""
@@ -95,8 +98,13 @@ class ClearanceConstraint:
         if scene is None:
             raise InputError("the clearance constraint needs a configuration with a scene")
         distances = state.distances
-        active = np.array([o.active for o in scene.obstacles], dtype=bool)
-        mask = (distances.distance < self.watch) & active[None, :]
+        active = self._active.get(id(scene))
+        if active is None or active[0] is not scene:
+            active = self._active[id(scene)] = (
+                scene,
+                np.array([o.active for o in scene.obstacles], dtype=bool),
+            )
+        mask = (distances.distance < self.watch) & active[1][None, :]
         links, obstacles = np.nonzero(mask)
         return links, obstacles
 
@@ -251,6 +259,6 @@ class _LinkMotion(NamedTuple):
         motion.end[links] = (world(segment_end) + translation) @ basis
         motion.origin[links] = translation @ basis
         motion.velocity[links] = world(linear) @ basis
-        motion.acceleration[links] = world(accel + np.cross(angular, linear)) @ basis
+        motion.acceleration[links] = world(accel + cross(angular, linear)) @ basis
         motion.omega[links] = world(angular) @ normal
         return motion

@@ -89,6 +89,7 @@ class JointBounds:
                 raise InputError(f"joint bounds {what} must be finite and >= 0, got {value!r}")
         self.k1, self.k2 = float(k1), float(k2)
         self.name = name
+        self._boxes: dict[int, np.ndarray] = {}
 
     def _gain(self, value: float, what: str) -> float:
         value = float(value)
@@ -101,6 +102,14 @@ class JointBounds:
                 f"use {what} <= {1.0 / self.dt:.6g}"
             )
         return value
+
+    def _box(self, n: int) -> np.ndarray:
+        """[I; −I], (2n, n), made once per n and read-only."""
+        box = self._boxes.get(n)
+        if box is None:
+            box = self._boxes[n] = np.vstack([np.eye(n), -np.eye(n)])
+            box.setflags(write=False)
+        return box
 
     def velocity_bounds(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) bounds on q̇."""
@@ -125,12 +134,13 @@ class JointBounds:
     def velocity_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
         """[I; −I] q̇ ≤ [upper; −lower]."""
         low, high = self.velocity_bounds(state)
-        eye = np.eye(low.size)
-        return np.vstack([eye, -eye]), np.concatenate([high, -low])
+        return self._box(low.size), np.concatenate([high, -low])
 
     def acceleration_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
         """[I; −I] q̈ ≤ [upper; −lower], and ±(M q̈ + c + g) ≤ τ_max with torque limits."""
         low, high = self.acceleration_bounds(state)
+        if self.torque_limit is None:
+            return self._box(low.size), np.concatenate([high, -low])
         eye = np.eye(low.size)
         G, h = [eye, -eye], [high, -low]
         if self.torque_limit is not None:
