@@ -24,7 +24,6 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import DOP853, RK23, RK45
 
 from toolkit.errors import InputError, ToolkitError
 from toolkit.potentials.base import Potential, PotentialDomainError
@@ -84,8 +83,12 @@ class SimulationSettings:
             raise InputError("samples must be >= 1 and max_halvings >= 0")
 
 
-#: scipy's adaptive steppers (those of ``solve_ivp``) by name.
-_STEPPERS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23}
+def _stepper(method: str) -> type:
+    """scipy's stepper class ``method``, imported on first use (scipy.integrate takes about
+    a second to import, and an RK4 run never needs it)."""
+    import scipy.integrate
+
+    return getattr(scipy.integrate, method)  # type: ignore[no-any-return]
 
 
 class _StageError(Exception):
@@ -216,7 +219,7 @@ class Simulator:
         """
         max_step = min(self.settings.dt, t1 - t0)
         status: SimulationStatus | None = None
-        stepper = _STEPPERS[self.settings.method]
+        stepper = _stepper(self.settings.method)
         for attempt in range(self.settings.max_halvings + 1):
             log = self.monitor.collisions.copy()
             try:
