@@ -84,8 +84,10 @@ class SimulationSettings:
 
 
 def _stepper(method: str) -> type:
-    """scipy's stepper class ``method``, imported on first use (scipy.integrate takes about
-    a second to import, and an RK4 run never needs it)."""
+    """The stepper class ``method`` of scipy, imported on first use.
+
+    An RK4 run never needs scipy.integrate, whose import takes a good part of a second.
+    """
     import scipy.integrate
 
     return getattr(scipy.integrate, method)  # type: ignore[no-any-return]
