@@ -90,7 +90,7 @@ def _stepper(method: str) -> type:
     """
     import scipy.integrate
 
-    return getattr(scipy.integrate, method)  # type: ignore[no-any-return]
+    return getattr(scipy.integrate, method)
 
 
 class _StageError(Exception):
