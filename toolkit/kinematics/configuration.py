@@ -105,7 +105,8 @@ class Configuration:
         self._all_revolute = all(kind == "revolute" for kind in model.chain.joint_types)
         #: Whether the model has gravity (read once: pinocchio converts it on every access).
         self._gravity = bool(np.any(model.model.gravity.linear))
-        self._zeros = np.zeros(model.dof)
+        self._n = model.dof
+        self._zeros = np.zeros(self._n)
         self._zeros.setflags(write=False)
         self.update(q, qd)
 
@@ -115,7 +116,7 @@ class Configuration:
         Raises:
             ConfigurationError: Wrong lengths or non-finite values.
         """
-        n = self.model.dof
+        n = self._n
         self.q = _vector(q, n, "q")
         self.qd = _vector(qd, n, "qd")
         cache = self.__dict__

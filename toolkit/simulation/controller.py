@@ -51,6 +51,7 @@ class TaskPriorityController:
         self.solver = solver or PrioritySolver()
         self.scene = scene
         self.state = Configuration(model, np.zeros(model.dof), scene=scene)
+        self._n = model.dof
         self.last_solution: PrioritySolution | None = None
 
     def evaluate(self, t: float, q: npt.ArrayLike, qd: npt.ArrayLike | None = None) -> np.ndarray:
@@ -70,6 +71,6 @@ class TaskPriorityController:
                 PriorityLevel(task.jacobian(state), task.acceleration_target(state, t), task.name)
                 for task in self.tasks
             ]
-        solution = self.solver.solve(levels, self.model.dof)
+        solution = self.solver.solve(levels, self._n)
         self.last_solution = solution
         return solution.x

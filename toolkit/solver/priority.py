@@ -113,10 +113,11 @@ class PrioritySolver:
                     f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
                     f"{b.shape} do not fit n = {n}"
                 )
-            if not (_finite(J) and _finite(b)):
+            known_identity = J is _IDENTITIES.get(n)
+            if not ((known_identity or _finite(J)) and _finite(b)):
                 raise InputError(f"level {index} ('{level.name}'): non-finite Jacobian or target")
             inverter = self.first_inverse if index == 0 else self.inverse
-            if projector is not None and orthogonal and _is_identity(J):
+            if projector is not None and orthogonal and (known_identity or _is_identity(J)):
                 # J = I below exact levels: (I N)⁺ = N⁺ = N for an orthogonal projector N, and
                 # nothing is left of the null space, in either strategy.
                 inversion, x = _identity_level(projector, b, x, inverter, self.strategy)
@@ -129,7 +130,7 @@ class PrioritySolver:
                 projected = J if projector is None else J @ projector
                 inversion = inverter(projected)
                 x = x + inversion.inverse @ residual
-                left = _identity(n) if projector is None else projector
+                left = identity(n) if projector is None else projector
                 projector = left - inversion.inverse @ projected
                 orthogonal = orthogonal and inversion.damping == 0.0
             else:
@@ -165,8 +166,12 @@ def _vector(values: object) -> np.ndarray:
 _IDENTITIES: dict[int, np.ndarray] = {}
 
 
-def _identity(n: int) -> np.ndarray:
-    """The read-only n×n identity, made once per n."""
+def identity(n: int) -> np.ndarray:
+    """The read-only n×n identity, made once per n.
+
+    A task whose Jacobian is the identity (:class:`~toolkit.tasks.PotentialTask`) returns
+    this one: the solver recognises it by identity, without checking its entries.
+    """
     eye = _IDENTITIES.get(n)
     if eye is None:
         eye = _IDENTITIES[n] = np.eye(n)

@@ -21,6 +21,7 @@ import numpy as np
 
 from toolkit.errors import InputError
 from toolkit.potentials.base import Potential
+from toolkit.solver.priority import identity
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -53,11 +54,10 @@ class PotentialTask:
         self.dissipation = tuple(dissipation)
         self.gain = float(gain)
         self.name = name
-        self._identity = np.eye(0)
 
     def potential_gradient(self, state: Configuration) -> np.ndarray:
         """Σ ∂P/∂θ."""
-        total = np.zeros(state.model.dof)
+        total = np.zeros(state.q.size)
         for potential in self.potentials:
             total += potential.gradient(state)
         return total
@@ -67,12 +67,8 @@ class PotentialTask:
         return -self.potential_gradient(state)
 
     def jacobian(self, state: Configuration) -> np.ndarray:
-        """J₂ = I (one read-only identity, kept while n stays the same)."""
-        n = state.model.dof
-        if self._identity.shape[0] != n:
-            self._identity = np.eye(n)
-            self._identity.setflags(write=False)
-        return self._identity
+        """J₂ = I (the solver's read-only identity, which it recognises without a look)."""
+        return identity(state.q.size)
 
     def velocity_target(self, state: Configuration, t: float) -> np.ndarray:
         """ṙ₂ = −k ∂P/∂θ (4.18)."""
