@@ -29,6 +29,7 @@ The test checks κ against central differences of d along q(t) = q + t q̇ + ½t
 
 from __future__ import annotations
 
+import weakref
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
@@ -91,6 +92,10 @@ class ClearanceConstraint:
         self._vertex_cache: dict[int, tuple[Obstacle, np.ndarray]] = {}
         #: Per scene (by id, the scene kept so that the id stays its own): active obstacles.
         self._active: dict[int, tuple[CollisionScene, np.ndarray]] = {}
+        #: Per scene, while it lives: :meth:`_corners`.
+        self._corner_cache: weakref.WeakKeyDictionary[CollisionScene, tuple[np.ndarray | None]] = (
+            weakref.WeakKeyDictionary()
+        )
 
     def _pairs(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """Indices (link, obstacle) of the watched pairs with an active obstacle."""
@@ -140,7 +145,7 @@ class ClearanceConstraint:
         motion = _LinkMotion.of_links(state, np.unique(links))
         distances = state.distances
         n = distances.normals[links, obstacles]
-        radius = np.array([scene.capsules[i].radius for i in links])
+        radius = _capsules(scene).radius[links]
         b = distances.link_points[links, obstacles] - radius[:, None] * n
         start, end = motion.start[links], motion.end[links]
         omega = motion.omega[links]
@@ -169,6 +174,13 @@ class ClearanceConstraint:
         self, scene: CollisionScene, obstacles: np.ndarray, witnesses: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Each pair's obstacle point feature (a corner, a circle's centre), and if it has one."""
+        corners = self._corners(scene)
+        if corners is not None:  # every obstacle a polygon with as many corners: all at once
+            vertices = corners[obstacles]  # (pairs, V, 2)
+            gaps = np.linalg.norm(witnesses[:, None, :] - vertices, axis=2)
+            nearest = np.argmin(gaps, axis=1)
+            pairs = np.arange(obstacles.size)
+            return vertices[pairs, nearest], gaps[pairs, nearest] < _AT_CORNER
         points = np.zeros_like(witnesses)
         is_point = np.zeros(obstacles.size, dtype=bool)
         for k in np.unique(obstacles):
@@ -185,6 +197,20 @@ class ClearanceConstraint:
             points[rows] = vertices[nearest]
             is_point[rows] = at_corner
         return points, is_point
+
+    def _corners(self, scene: CollisionScene) -> np.ndarray | None:
+        """(O, V, 2) every obstacle's corners, or None (a circle, or polygons of other sizes)."""
+        known = self._corner_cache.get(scene)
+        if known is None:
+            shapes = scene.obstacles
+            if any(isinstance(shape, Circle) for shape in shapes):
+                known = (None,)
+            else:
+                vertices = [self._vertices(shape) for shape in shapes]
+                same = len({v.shape for v in vertices}) == 1
+                known = (np.array(vertices) if same and vertices else None,)
+            self._corner_cache[scene] = known
+        return known[0]
 
     def _vertices(self, shape: Obstacle) -> np.ndarray:
         key = id(shape)
@@ -210,6 +236,33 @@ def _scene(state: Configuration) -> CollisionScene:
     if state.scene is None:
         raise InputError("the clearance constraint needs a configuration with a scene")
     return state.scene
+
+
+class _Capsules(NamedTuple):
+    """The scene's capsules as arrays, indexed by link (they never change)."""
+
+    joint: np.ndarray  # (L,) Pinocchio joint of each capsule
+    radius: np.ndarray  # (L,) [m]
+    start: np.ndarray  # (L, 3) segment start in the joint frame [m]
+    end: np.ndarray  # (L, 3) segment end in the joint frame [m]
+
+
+#: Per scene, kept only while the scene lives.
+_CAPSULES: weakref.WeakKeyDictionary[CollisionScene, _Capsules] = weakref.WeakKeyDictionary()
+
+
+def _capsules(scene: CollisionScene) -> _Capsules:
+    """:class:`_Capsules` of ``scene``, made once per scene."""
+    known = _CAPSULES.get(scene)
+    if known is None:
+        capsules = scene.capsules
+        known = _CAPSULES[scene] = _Capsules(
+            np.array([c.joint_id for c in capsules], dtype=int),
+            np.array([c.radius for c in capsules], dtype=float),
+            np.array([c.start for c in capsules], dtype=float).reshape(-1, 3),
+            np.array([c.end for c in capsules], dtype=float).reshape(-1, 3),
+        )
+    return known
 
 
 def _on_cap(start: np.ndarray, end: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -240,14 +293,19 @@ class _LinkMotion(NamedTuple):
         """
         scene, model, data = _scene(state), state.model, state.data
         count = len(scene.capsules)
-        joints = [scene.capsules[int(link)].joint_id for link in links]
-        rotation = np.array([data.oMi[j].rotation for j in joints])
-        translation = np.array([data.oMi[j].translation for j in joints])
-        linear = np.array([data.v[j].linear for j in joints])
-        angular = np.array([data.v[j].angular for j in joints])
-        accel = np.array([data.a[j].linear for j in joints])
-        segment_start = np.array([scene.capsules[int(link)].start for link in links])
-        segment_end = np.array([scene.capsules[int(link)].end for link in links])
+        capsules = _capsules(scene)
+        joints = capsules.joint[links].tolist()
+        placements, velocities = data.oMi, data.v
+        accelerations = data.a
+        poses = [placements[j] for j in joints]
+        twists = [velocities[j] for j in joints]
+        rotation = np.array([pose.rotation for pose in poses])
+        translation = np.array([pose.translation for pose in poses])
+        linear = np.array([twist.linear for twist in twists])
+        angular = np.array([twist.angular for twist in twists])
+        accel = np.array([accelerations[j].linear for j in joints])
+        segment_start = capsules.start[links]
+        segment_end = capsules.end[links]
         basis, normal = model.plane.basis, model.plane.normal
 
         def world(local: np.ndarray) -> np.ndarray:
