@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import toolkit
+from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.obstacles import circle, rectangle
 from toolkit.potentials import ThesisObstaclePotential, contour
@@ -136,3 +137,62 @@ def test_one_joint_arms_take_the_same_paths(level: str, potential: str) -> None:
     )
     assert state.distances.gradient.shape == (1, 3, 1)
     assert np.allclose(state.manipulability_gradient, 0.0, atol=1e-12)  # w = l₁ for one link
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_signed_distances_equal_the_full_distances(name: str) -> None:
+    from toolkit.benchmark import arm_model, obstacles_for
+    from toolkit.collision.scene import CollisionScene
+
+    model = arm_model(name)
+    obstacles = obstacles_for(model)
+    rng = np.random.default_rng(5)
+    for _ in range(8):
+        q = model.random_configuration(rng)
+        # Fresh scenes: coal starts each query from the previous one's answer, so the same
+        # history gives the same numbers.
+        alone = Configuration(model, q, scene=CollisionScene(model, obstacles)).signed_distances
+        state = Configuration(model, q, scene=CollisionScene(model, obstacles))
+        full = state.distances.distance
+        assert np.array_equal(alone, full)  # the same coal queries: the same numbers
+        assert state.signed_distances is full  # read from the full distances when computed
+
+
+def test_the_shared_identity_takes_the_path_of_a_plain_identity() -> None:
+    from toolkit.solver.priority import identity
+
+    rng = np.random.default_rng(8)
+    n = 5
+    J1, b1, b2 = rng.normal(size=(2, n)), rng.normal(size=2), rng.normal(size=n)
+    solver = PrioritySolver()
+    shared = solver.solve([PriorityLevel(J1, b1), PriorityLevel(identity(n), b2)], n)
+    plain = solver.solve([PriorityLevel(J1, b1), PriorityLevel(np.eye(n), b2)], n)
+    assert np.array_equal(shared.x, plain.x)
+    assert not identity(n).flags.writeable
+    with pytest.raises(InputError):  # the shared identity skips only its own check
+        solver.solve([PriorityLevel(J1, b1), PriorityLevel(identity(n), b2 * np.nan)], n)
+
+
+def test_nearest_corners_at_once_equal_the_per_obstacle_loop() -> None:
+    from toolkit.benchmark import arm_model
+    from toolkit.collision.scene import CollisionScene
+    from toolkit.tasks import ClearanceConstraint
+
+    model = arm_model("arm4")
+    obstacles = [
+        rectangle((0.9, 0.5), (0.4, 0.2), angle=0.3, name="a"),
+        rectangle((-0.6, 0.8), (0.3, 0.3), name="b"),
+    ]
+    scene = CollisionScene(model, obstacles)
+    constraint = ClearanceConstraint()
+    rng = np.random.default_rng(9)
+    corners = np.array([o.vertices() for o in obstacles])
+    which = rng.integers(0, 2, size=12)
+    witnesses = rng.uniform(-1.0, 1.0, size=(12, 2))
+    witnesses[:4] = corners[which[:4], rng.integers(0, 4, size=4)]  # some exactly at a corner
+    fast = constraint._obstacle_points(scene, which, witnesses)
+    assert constraint._corners(scene) is not None
+    constraint._corner_cache[scene] = (None,)  # force the per-obstacle loop
+    loop = constraint._obstacle_points(scene, which, witnesses)
+    assert np.array_equal(fast[0], loop[0]) and np.array_equal(fast[1], loop[1])
+    assert fast[1][:4].all()
