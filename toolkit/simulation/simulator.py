@@ -24,7 +24,6 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import DOP853, RK23, RK45
 
 from toolkit.errors import InputError, ToolkitError
 from toolkit.potentials.base import Potential, PotentialDomainError
@@ -84,8 +83,14 @@ class SimulationSettings:
             raise InputError("samples must be >= 1 and max_halvings >= 0")
 
 
-#: scipy's adaptive steppers (those of ``solve_ivp``) by name.
-_STEPPERS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23}
+def _stepper(method: str) -> type:
+    """The stepper class ``method`` of scipy, imported on first use.
+
+    An RK4 run never needs scipy.integrate, whose import takes a good part of a second.
+    """
+    import scipy.integrate
+
+    return getattr(scipy.integrate, method)
 
 
 class _StageError(Exception):
@@ -160,7 +165,8 @@ class Simulator:
             ) from None
         except ToolkitError as error:
             raise _StageError(SimulationStatus("failed", str(error), t)) from None
-        if not np.all(np.isfinite(dx)):
+        # a finite sum means finite entries; otherwise look entry by entry (an overflow)
+        if not (math.isfinite(dx.sum()) or np.isfinite(dx).all()):
             raise _StageError(SimulationStatus("blow_up", "non-finite derivative", t))
         return dx
 
@@ -215,7 +221,7 @@ class Simulator:
         """
         max_step = min(self.settings.dt, t1 - t0)
         status: SimulationStatus | None = None
-        stepper = _STEPPERS[self.settings.method]
+        stepper = _stepper(self.settings.method)
         for attempt in range(self.settings.max_halvings + 1):
             log = self.monitor.collisions.copy()
             try:
@@ -324,9 +330,9 @@ class Simulator:
         desired = self.trajectory.position(t) if self.trajectory is not None else state.tip_position
         scene = self.monitor.scene
         minima = (
-            state.distances.minimum_by_obstacle()
-            if scene is not None and scene.obstacles
-            else np.zeros(0)
+            state.signed_distances.min(axis=0)
+            if scene is not None and scene.obstacles and scene.capsules
+            else np.zeros(len(scene.obstacles) if scene is not None else 0)
         )
         return {
             "t": t,
