@@ -116,9 +116,9 @@ def changes(printed: Scenario, variant: Scenario) -> list[str]:
     """What ``variant`` changes with respect to ``printed``, one item per key, in words.
 
     Compares the control keys the variant's law reads (:func:`used_keys`; a key the printed
-    law does not read is given with its value alone), the level, solver and null space, and
-    the obstacles (names, activity, geometry). An empty list: the same run. The arm and
-    the line must be the same.
+    law does not read is given with its value alone), the level, solver and null space, the
+    integrator and its step, and the obstacles (names, activity, geometry). An empty list:
+    the same run. The arm and the line must be the same.
 
     Raises:
         ScenarioError: ``variant`` has another arm or line.
@@ -154,4 +154,9 @@ def changes(printed: Scenario, variant: Scenario) -> list[str]:
             items.append(f"{key} {_value(b[key])}")
         elif a.get(key) != b.get(key):
             items.append(f"{key} {_value(a.get(key, '—'))} → {_value(b.get(key, '—'))}")
+    items += [
+        f"{key} {_value(printed.sim[key])} → {_value(variant.sim[key])}"
+        for key in ("integrator", "dt")
+        if printed.sim[key] != variant.sim[key]
+    ]
     return items + _obstacle_changes(printed, variant)
