@@ -34,7 +34,7 @@ from toolkit.kinematics.configuration import Configuration
 from toolkit.model.loader import load
 from toolkit.model.planar_model import PlanarModel
 from toolkit.obstacles.shapes import Obstacle, rectangle
-from toolkit.potentials import Dissipation
+from toolkit.potentials import Dissipation, PosturePotential
 from toolkit.simulation.hqp_controller import HierarchicalController
 from toolkit.tasks import ClearanceConstraint, JointBounds, PotentialTask, TipPositionTask
 from toolkit.trajectories.straight_line import straight_line
@@ -84,30 +84,45 @@ def _obstacles(model: PlanarModel, q: np.ndarray) -> tuple[Obstacle, ...]:
     return tuple(boxes)
 
 
-def _controller(level: str) -> tuple[HierarchicalController, np.ndarray]:
+def _controller(level: str, obstacles: bool = True) -> tuple[HierarchicalController, np.ndarray]:
+    """The benchmark's controller, with three obstacles or with pink's job.
+
+    Without ``obstacles``: joint bounds, the tip, then a posture (velocity level: −k ∂P/∂θ of
+    ½ k ‖q − q₀‖², k = 10⁻³ as pink's posture cost).
+    """
     model = load(arm_urdf_string(PRESETS["arm7"]))
     q0 = PRESETS["arm7"].q0_array
-    scene = CollisionScene(model, _obstacles(model, q0))
+    scene = CollisionScene(model, _obstacles(model, q0) if obstacles else ())
     tip = Configuration(model, q0).tip_position
     line = straight_line(tip, tip + np.array([0.0, 0.3]), 1.0, "linear")
     tasks: list = [TipPositionTask(line, gain=100.0, c1=200.0, c2=10000.0)]
     if level == "acceleration":
         tasks.append(PotentialTask([], [Dissipation(2.0)], name="posture"))
-    constraints = [
-        ClearanceConstraint(0.01, 20.0, 200.0, 10000.0, 0.3),
-        JointBounds(-np.full(7, 2 * np.pi), np.full(7, 2 * np.pi), _DT),
-    ]
+    elif not obstacles:
+        tasks.append(PotentialTask([PosturePotential(q0, 1e-3)], name="posture"))
+    constraints: list = [JointBounds(-np.full(7, 2 * np.pi), np.full(7, 2 * np.pi), _DT)]
+    if obstacles:
+        constraints.insert(0, ClearanceConstraint(0.01, 20.0, 200.0, 10000.0, 0.3))
     return HierarchicalController(model, tasks, constraints, level, scene=scene), q0  # type: ignore[arg-type]
 
 
 def bench_hqp(repeat: int = 300, seed: int = 0) -> list[BenchRow]:
-    """Median time of one HQP step at velocity and acceleration level [µs]."""
+    """Median time of one HQP step [µs].
+
+    Velocity and acceleration level with three obstacles, and pink's job (joint bounds, tip,
+    posture; no obstacle) at velocity level.
+    """
     if repeat < 10:
         raise InputError(f"repeat must be at least 10, got {repeat}")
     rng = np.random.default_rng(seed)
     rows = []
-    for level in ("velocity", "acceleration"):
-        controller, q0 = _controller(level)
+    cases = (
+        ("velocity", True, "hqp, arm7, 3 obstacles"),
+        ("acceleration", True, "hqp, arm7, 3 obstacles"),
+        ("velocity", False, "hqp, arm7, pink's job"),
+    )
+    for level, obstacles, case in cases:
+        controller, q0 = _controller(level, obstacles)
         states = [(q0 + 0.01 * rng.normal(size=7), rng.normal(size=7)) for _ in range(16)]
         solves: list[int] = []
 
@@ -126,9 +141,7 @@ def bench_hqp(repeat: int = 300, seed: int = 0) -> list[BenchRow]:
 
         median = _median_us(step, repeat)
         n_rows = sum(len(c.velocity_rows(controller.state, 0.0)[1]) for c in controller.constraints)
-        rows.append(
-            BenchRow("hqp, arm7, 3 obstacles", level, median, n_rows, float(np.mean(solves)))
-        )
+        rows.append(BenchRow(case, level, median, n_rows, float(np.mean(solves))))
     return rows
 
 
