@@ -22,6 +22,7 @@ of the kink). At d = 0 exactly (touching) n is coal's choice of contact normal.
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -45,12 +46,52 @@ _IMPLAUSIBLE = 1e3
 #: Largest out-of-plane component of a normal that is still in the plane.
 _IN_PLANE = 1e-3
 
+LOGGER = logging.getLogger(__name__)
+
+
+def _settle_box_support() -> None:
+    """Set coal's box support to the true box for the whole process, once, at import.
+
+    coal's support function of a Box scales the negative half-sides by a factor kept in a
+    function-local ``static``, set by the first call in the process: 1 + 1e-10 when that
+    call's direction has an exact zero component, 1 otherwise. Without this, distances to a
+    rectangle would move by up to 1e-10 × its size with whichever query of the process came
+    first (a barrier's 1/d² amplifies that). A separated query (GJK) and an overlapping one
+    (EPA), from directions with no zero component, set it to 1 before any scene exists. The
+    first measures it: a corner at (−1, −1, −1) and a vertex at (−2, −2, −2) are √3 apart.
+    """
+    request = coal.DistanceRequest()
+    request.enable_signed_distance = True
+    request.gjk_initial_guess = coal.GJKInitialGuess.CachedGuess
+    request.cached_gjk_guess = np.array([0.6, 0.7, 0.8])
+    box, identity = coal.Box(2.0, 2.0, 2.0), coal.Transform3s()
+    cloud = coal.StdVec_Vec3s()
+    for vertex in ([-2.0, -2.0, -2.0], [-3.0, -2.2, -2.4], [-2.3, -3.0, -2.2], [-2.2, -2.4, -3.0]):
+        cloud.append(np.array(vertex))
+    separated = coal.DistanceResult()
+    coal.distance(
+        box, identity, coal.Convex.convexHull(cloud, False, None), identity, request, separated
+    )
+    tilted = pin.SE3(pin.exp3(np.array([0.3, 0.5, 0.7])), np.array([0.1, 0.5, 0.2]))
+    overlapping = coal.DistanceResult()
+    coal.distance(
+        box, identity, coal.Capsule(0.1, 1.0), coal.Transform3s(tilted), request, overlapping
+    )
+    if abs(separated.min_distance - math.sqrt(3.0)) > 1e-12:
+        LOGGER.warning(
+            "coal's box support was set by a query made before toolkit.collision was imported: "
+            "distances to rectangles carry a relative error of 1e-10 (import the toolkit first)"
+        )
+
 
 def _plausible(result: coal.DistanceResult) -> bool:
     """Whether coal's answer is a real distance (finite, bounded, unit normal)."""
     d = float(result.min_distance)
     unit = abs(float(np.linalg.norm(result.normal)) - 1.0) < 1e-6
     return bool(math.isfinite(d) and abs(d) < _IMPLAUSIBLE and unit)
+
+
+_settle_box_support()
 
 
 class DistanceError(ToolkitError):
