@@ -48,8 +48,18 @@ BROWSER_HOSTS = (
 
 
 class ProxyTrap:
-    """A local proxy that only counts connections: any network request the page makes
-    reaches it (Chromium is told to send everything, loopback included, through it)."""
+    """A local proxy that only records request lines: any network request the page makes
+    reaches it (Chromium is told to send everything, loopback included, through it).
+
+    Each connection is read until its request line ends or the client closes it. Chromium
+    opens connections to its proxy ahead of need and, when it exits first (on a busy
+    machine), closes them without sending a byte: those carry no request and are only
+    counted. :meth:`close`, called after Chromium has exited, also takes the connections
+    still waiting to be accepted and waits for every reader.
+    """
+
+    #: Longest wait for a connection's request line [s] (Chromium has exited by then).
+    READ_TIMEOUT = 30.0
 
     def __init__(self) -> None:
         self.server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
@@ -59,6 +69,8 @@ class ProxyTrap:
         self.port = self.server.getsockname()[1]
         self.connections = 0
         self.requests: list[str] = []
+        self._lock = threading.Lock()
+        self._readers: list[threading.Thread] = []
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, daemon=True)
         self._thread.start()
@@ -69,14 +81,30 @@ class ProxyTrap:
                 connection, _ = self.server.accept()
             except OSError:
                 continue
-            self.connections += 1
-            connection.settimeout(1.0)
-            try:
-                line = connection.recv(512).split(b"\r\n", 1)[0].decode("latin-1")
-            except OSError:
-                line = "?"
-            self.requests.append(line)
+            self._start_reader(connection)
+
+    def _start_reader(self, connection: socket.socket) -> None:
+        reader = threading.Thread(target=self._read, args=(connection,), daemon=True)
+        self._readers.append(reader)
+        reader.start()
+
+    def _read(self, connection: socket.socket) -> None:
+        data = b""
+        connection.settimeout(self.READ_TIMEOUT)
+        try:
+            while b"\r\n" not in data:
+                chunk = connection.recv(512)
+                if not chunk:
+                    break
+                data += chunk
+        except OSError:
+            data += b"?"  # no line and no close: an unknown request, reported as one
+        finally:
             connection.close()
+        with self._lock:
+            self.connections += 1
+            if data:
+                self.requests.append(data.split(b"\r\n", 1)[0].decode("latin-1"))
 
     def page_requests(self) -> list[str]:
         """Requests that are not Chromium's own services (updates, time, accounts).
@@ -89,6 +117,16 @@ class ProxyTrap:
     def close(self) -> None:
         self._stop.set()
         self._thread.join(timeout=2)
+        self.server.setblocking(False)
+        while True:
+            try:
+                connection, _ = self.server.accept()
+            except OSError:
+                break
+            connection.setblocking(True)
+            self._start_reader(connection)
+        for reader in self._readers:
+            reader.join(timeout=2 * self.READ_TIMEOUT)
         self.server.close()
 
 
