@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -25,13 +25,6 @@ ENVIRONMENT = {
     "MKL_NUM_THREADS": "1",
     "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "3",
 }
-
-
-def free_port() -> int:
-    """A TCP port on 127.0.0.1 that nothing listens on now."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
 
 
 def stop(process: subprocess.Popen[bytes]) -> None:
@@ -66,8 +59,9 @@ def dask_processes(folder: Path, workers: int = 2) -> Iterator[DaskProcesses]:
     """
     folder.mkdir(parents=True, exist_ok=True)
     env = os.environ | ENVIRONMENT
-    port = free_port()
-    address = f"tcp://127.0.0.1:{port}"
+    # The scheduler picks its own port and writes its address to a file: a port chosen
+    # here could be taken by another process (another test worker) before it binds.
+    scheduler_file = folder / "scheduler.json"
     logs = []
 
     def start(arguments: list[str], log: str) -> subprocess.Popen[bytes]:
@@ -78,10 +72,26 @@ def dask_processes(folder: Path, workers: int = 2) -> Iterator[DaskProcesses]:
         )
 
     scheduler = start(
-        ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], "scheduler.log"
+        [
+            "scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--scheduler-file",
+            str(scheduler_file),
+            "--no-dashboard",
+        ],
+        "scheduler.log",
     )
-    processes = DaskProcesses(address, scheduler)
+    processes = DaskProcesses("", scheduler)
     try:
+        deadline = time.monotonic() + TIMEOUT
+        while not scheduler_file.is_file() or "address" not in scheduler_file.read_text():
+            if time.monotonic() > deadline or scheduler.poll() is not None:
+                raise RuntimeError(f"the dask scheduler did not start (see {folder})")
+            time.sleep(0.05)
+        address = processes.address = json.loads(scheduler_file.read_text())["address"]
         for i in range(workers):
             processes.workers[f"w{i}"] = start(
                 [
@@ -100,7 +110,6 @@ def dask_processes(folder: Path, workers: int = 2) -> Iterator[DaskProcesses]:
                 ],
                 f"worker{i}.log",
             )
-        deadline = time.monotonic() + TIMEOUT
         with Client(address, timeout=TIMEOUT) as client:
             client.wait_for_workers(workers, timeout=max(1.0, deadline - time.monotonic()))
         yield processes

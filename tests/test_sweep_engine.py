@@ -6,6 +6,7 @@ import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -24,7 +25,7 @@ from toolkit.studies.evaluate import run_variant
 from toolkit.studies.spec import SweepSpec
 from toolkit.studies.table import make_rows, to_arrow
 
-from .dask_processes import TIMEOUT, DaskProcesses, dask_processes, free_port, stop
+from .dask_processes import TIMEOUT, DaskProcesses, dask_processes, stop
 
 ROOT = Path(__file__).parents[1]
 
@@ -173,8 +174,15 @@ def test_an_unreachable_scheduler_is_one_error(
 ) -> None:
     monkeypatch.setattr(engine_module, "CONNECT_TIMEOUT", 2.0)
     spec = _spec(TINY + '[[axis]]\nkey = "control.k_o"\nvalues = [50.0]\n')
-    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1"):
-        run_sweep(spec, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{free_port()}")
+    # A port bound here and never listened on: connecting is refused, and no other process
+    # (another test worker's proxy or cluster) can take the port meanwhile.
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as held:
+        held.bind(("127.0.0.1", 0))
+        port = held.getsockname()[1]
+        with pytest.raises(
+            SweepError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1"
+        ):
+            run_sweep(spec, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}")
 
 
 def _sweep_command(sweep: Path, out: Path, *extra: str) -> list[str]:
