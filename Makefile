@@ -36,8 +36,15 @@ browser:
 	  echo "installing Debian's chromium for the browser tests: $${SUDO:+sudo }apt-get install chromium"; \
 	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
 
+# The suite on two processes (pytest-xdist, `-n 2`, also pytest's default in pyproject.toml):
+# the machine it is written for has two cores and the longest tests are single-threaded.
+# Two rather than `-n auto`: more workers than cores only compete for them, and the browser
+# tests' Chromium and the Dask clusters start processes of their own. One process:
+# `make pytest PYTEST_WORKERS=0`.
+PYTEST_WORKERS ?= 2
+
 pytest: setup browser
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS)
 
 test: lint pytest
 
