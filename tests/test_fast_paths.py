@@ -196,3 +196,39 @@ def test_nearest_corners_at_once_equal_the_per_obstacle_loop() -> None:
     loop = constraint._obstacle_points(scene, which, witnesses)
     assert np.array_equal(fast[0], loop[0]) and np.array_equal(fast[1], loop[1])
     assert fast[1][:4].all()
+
+
+@pytest.mark.parametrize("fold", [3e-1, 1e-2, 1e-4, 1.5e-6, 5e-7, 0.0])
+def test_manipulability_closed_form_and_svd_agree_on_both_sides_of_the_switch(
+    fold: float,
+) -> None:
+    """w and W = adj(J₁J₁ᵀ)J₁/w in closed form where σ₂/σ₁ ≥ 10⁻⁶, by the SVD below: both
+    equal the SVD's w and ∂w/∂q to ε σ₁/σ₂, and ∂w/∂q matches central differences."""
+    model = toolkit.load_preset("arm3s")
+    # q₃ = 0 and q₂ → π fold links 1 and 2 back: σ₂/σ₁ falls with the remaining angle.
+    q = np.array([0.4, np.pi - fold, 0.0])
+    state = Configuration(model, q)
+    U, sigma, Vt = np.linalg.svd(state.tip_jacobian, full_matrices=False)
+    ratio = sigma[1] / sigma[0]
+    if not 0.5e-6 < ratio < 2e-6:  # away from the switch, the path is known
+        assert (state._tip_gram is not None) == (ratio > 1e-6)
+    weights = sigma[1] * np.outer(U[:, 0], Vt[0]) + sigma[0] * np.outer(U[:, 1], Vt[1])
+    reference = np.einsum("ab,abk->k", weights, state.tip_jacobian_derivative)
+    rounding = 1e-13 / max(ratio, 1e-16)
+    assert state.manipulability == pytest.approx(
+        float(np.prod(sigma)), rel=max(rounding, 1e-14), abs=1e-15
+    )
+    scale = float(np.abs(reference).max())
+    error = float(np.abs(state.manipulability_gradient - reference).max())
+    assert error <= 1e-14 * scale / max(ratio, 1e-16) + 1e-15
+    if fold >= 1e-4:  # finite differences need w smooth over the step
+        h = 1e-6 * fold
+        numeric = [
+            (
+                Configuration(model, q + h * e).manipulability
+                - Configuration(model, q - h * e).manipulability
+            )
+            / (2 * h)
+            for e in np.eye(3)
+        ]
+        assert np.allclose(state.manipulability_gradient, numeric, rtol=0, atol=1e-6 * scale)

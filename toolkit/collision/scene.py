@@ -199,12 +199,26 @@ class CollisionScene:
                 self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
                 self._pairs.append((i, k))
         self.geometry_data = self.make_geometry_data()
+        self._results: tuple[list[coal.DistanceResult], pin.GeometryData | None] = ([], None)
         self._link_names = tuple(c.link for c in self.capsules)
         self._obstacle_names = tuple(o.name for o in self.obstacles)
         #: [link, j]: whether joint j moves the link (it comes before the link's joint).
         self._moves = np.arange(model.dof)[None, :] < np.array(
             [c.joint_id for c in self.capsules], dtype=int
         ).reshape(-1, 1)
+
+    def _result_objects(self) -> list[coal.DistanceResult]:
+        """The pairs' result objects of :attr:`geometry_data`, listed once per data object.
+
+        They are read in place after every ``computeDistances`` (the vector never grows, so
+        the references stay valid; listing it again costs a call per pair).
+        """
+        results, data = self._results
+        if data is not self.geometry_data:
+            data = self.geometry_data
+            results = list(data.distanceResults)
+            self._results = (results, data)
+        return results
 
     def make_geometry_data(self) -> pin.GeometryData:
         """Fresh geometry data, every distance request set as :meth:`compute` needs."""
@@ -282,7 +296,7 @@ class CollisionScene:
             self.model.model, model_data, self.geometry_model, self.geometry_data
         )
         pin.computeDistances(self.geometry_model, self.geometry_data)
-        results = self.geometry_data.distanceResults
+        results = self._result_objects()
         flat_distance = np.array([result.min_distance for result in results])
         flat_normal = np.array([result.normal for result in results])
         plausible = (
@@ -333,13 +347,14 @@ class CollisionScene:
             )
         pin.updateGeometryPlacements(model, model_data, self.geometry_model, self.geometry_data)
         pin.computeDistances(self.geometry_model, self.geometry_data)
-        flat_distance = np.empty(pairs)
-        flat_p1 = np.empty((pairs, 3))
-        flat_normal = np.empty((pairs, 3))
-        for index, result in enumerate(self.geometry_data.distanceResults):
-            flat_distance[index] = result.min_distance
-            flat_normal[index] = result.normal
-            flat_p1[index] = result.getNearestPoint1()
+        distances, normals, points = [], [], []
+        for result in self._result_objects():
+            distances.append(result.min_distance)
+            normals.append(result.normal)
+            points.append(result.getNearestPoint1())
+        flat_distance = np.array(distances)
+        flat_normal = np.array(normals)
+        flat_p1 = np.array(points)
         # coal's witness points satisfy p₂ = p₁ + d n (for overlapping pairs too).
         flat_p2 = flat_p1 + flat_distance[:, None] * flat_normal
         plausible = (

@@ -331,9 +331,8 @@ class Configuration:
         # joint has ω_j = s_j n and v_j = o_j × ω_j, so o_j = ω_j × v_j in the plane; a
         # prismatic one has ω_j = 0 and v_j its axis.
         J = self._world_jacobian
-        Jv, Jw = J[:3], J[3:]
-        senses = np.sign(plane.normal @ Jw)
-        origins = plane.to_plane(cross(Jw.T, Jv.T).T).T
+        Jv = J[:3]
+        senses, origins = self._joint_senses_origins
         turned = (plane.to_plane(Jv).T @ np.array([[0.0, 1.0], [-1.0, 0.0]])).reshape(n, 2)
         revolute = np.array([kind == "revolute" for kind in self.model.chain.joint_types])
         index = np.arange(n)
@@ -350,6 +349,18 @@ class Configuration:
         return np.ascontiguousarray(value.transpose(2, 0, 1))
 
     @_state_property
+    def _joint_senses_origins(self) -> tuple[np.ndarray, np.ndarray]:
+        """(s, o): each joint's sense s_j = ±1 about the normal, and its origin o_j [m].
+
+        (n,) and (n, 2) in plane coordinates, from its world Jacobian column (v_j, ω_j).
+        """
+        plane = self.model.plane
+        J = self._world_jacobian
+        senses = np.sign(plane.normal @ J[3:])
+        origins = plane.to_plane(cross(J[3:].T, J[:3].T).T).T
+        return senses, origins
+
+    @_state_property
     def tip_jacobian_derivative(self) -> np.ndarray:
         """∂J₁/∂q of the tip, (2, n, n); see :meth:`point_jacobian_derivative`."""
         return self.point_jacobian_derivative(self.model.tip_frame_id)
@@ -362,8 +373,33 @@ class Configuration:
 
         w = σ₁σ₂; for n = 1, J₁J₁ᵀ has rank 1 and w = 0.
         """
+        gram = self._tip_gram
+        if gram is not None:
+            return gram[3]
         sigma = self._tip_singular_values[1]
         return float(np.prod(sigma)) if sigma.size == 2 else 0.0
+
+    @_state_property
+    def _tip_gram(self) -> tuple[float, float, float, float] | None:
+        """(a, b, c, w) of J₁J₁ᵀ = [[a, b], [b, c]] and w = √(ac − b²), or None.
+
+        ac − b² is summed as Lagrange's identity Σ_{i<j} (x_i y_j − x_j y_i)² of the rows x, y
+        of J₁ (no cancellation), so w and W = w(J₁⁺)ᵀ = adj(J₁J₁ᵀ)J₁/w of
+        :attr:`manipulability_gradient` carry relative errors of about ε σ₁/σ₂, as the SVD
+        does. None (the SVD takes over) for n < 2 and for σ₂/σ₁ < 10⁻⁶, i.e.
+        ac − b² < 10⁻¹² (a + c)², with the exact singularity ac − b² = 0 among them.
+        """
+        if self.model.dof < 2:
+            return None
+        J = self.tip_jacobian
+        x, y = J[0], J[1]
+        a, b, c = float(x @ x), float(x @ y), float(y @ y)
+        minors = np.outer(x, y)
+        minors -= minors.T
+        det = 0.5 * float(np.einsum("ij,ij->", minors, minors))
+        if not det > 1e-12 * (a + c) ** 2:
+            return None
+        return a, b, c, math.sqrt(det)
 
     @_state_property
     def _tip_singular_values(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -384,11 +420,19 @@ class Configuration:
         n − 1); the formula then gives the derivative along the v₂ numpy returns, a
         bounded direction along which w rises at least at the rate |∂w/∂q|.
         """
-        U, sigma, Vt = self._tip_singular_values
-        if sigma.size < 2:  # n = 1: w = 0 for every q
-            return np.zeros(self.model.dof)
-        others = np.array([np.prod(np.delete(sigma, i)) for i in range(sigma.size)])
-        weights = (U * others) @ Vt  # W = Σ_i (Π_{l≠i} σ_l) u_i v_iᵀ, so ∂w/∂q_k = Σ W ⊙ ∂J/∂q_k
+        gram = self._tip_gram
+        if gram is not None:
+            # W = σ₂u₁v₁ᵀ + σ₁u₂v₂ᵀ = w (J₁⁺)ᵀ = adj(J₁J₁ᵀ) J₁ / w, away from singularities.
+            a, b, c, w = gram
+            J = self.tip_jacobian
+            weights = np.array([[c, -b], [-b, a]]) @ J / w
+        else:
+            U, sigma, Vt = self._tip_singular_values
+            if sigma.size < 2:  # n = 1: w = 0 for every q
+                return np.zeros(self.model.dof)
+            others = sigma[::-1]  # Π_{l≠i} σ_l of two singular values: the other one
+            weights = (U * others) @ Vt  # W = Σ_i (Π_{l≠i} σ_l) u_i v_iᵀ
+        # ∂w/∂q_k = Σ W ⊙ ∂J/∂q_k
         if self._all_revolute:
             return self._revolute_contraction(weights)
         return np.einsum("ab,abk->k", weights, self.tip_jacobian_derivative)
@@ -402,10 +446,7 @@ class Configuration:
         .. math:: -s_k \Big[\Big(\sum_{j \le k} a_j\Big)\cdot(p - o_k)
                   + \sum_{j > k} a_j \cdot (p - o_j)\Big]
         """
-        plane = self.model.plane
-        J = self._world_jacobian
-        senses = np.sign(plane.normal @ J[3:])
-        origins = plane.to_plane(cross(J[3:].T, J[:3].T).T).T
+        senses, origins = self._joint_senses_origins
         arms = self.tip_position - origins
         a = weights.T * senses[:, None]
         below = np.cumsum(a, axis=0)

@@ -34,6 +34,20 @@ if TYPE_CHECKING:
 CONSTRAINT_LEVEL = "constraints"
 
 
+def _empty(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read-only (0, n) rows and (0,) targets, made once per n."""
+    known = _EMPTY.get(n)
+    if known is None:
+        rows, targets = np.zeros((0, n)), np.zeros(0)
+        rows.setflags(write=False)
+        targets.setflags(write=False)
+        known = _EMPTY[n] = (rows, targets)
+    return known
+
+
+_EMPTY: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
 class HierarchicalController(TaskPriorityController):
     """Constraints, then tasks in strict priority order, solved by the hierarchical QP.
 
@@ -67,7 +81,8 @@ class HierarchicalController(TaskPriorityController):
         """The HQP levels at the current state and time t."""
         state, n = self.state, self.model.dof
         velocity = self.level == "velocity"
-        G_rows, h_rows = [np.zeros((0, n))], [np.zeros(0)]
+        empty_rows, empty = _empty(n)
+        G_rows, h_rows = [], []
         for constraint in self.constraints:
             G, h = (
                 constraint.velocity_rows(state, t)
@@ -76,14 +91,26 @@ class HierarchicalController(TaskPriorityController):
             )
             G_rows.append(G)
             h_rows.append(h)
-        levels = [
-            HQPLevel.build(n, G=np.vstack(G_rows), h=np.concatenate(h_rows), name=CONSTRAINT_LEVEL)
-        ]
+        if len(G_rows) == 1:
+            G_all, h_all = np.asarray(G_rows[0], dtype=float), np.asarray(h_rows[0], dtype=float)
+        elif G_rows:
+            G_all, h_all = np.vstack(G_rows), np.concatenate(h_rows)
+        else:
+            G_all, h_all = empty_rows, empty
+        levels = [HQPLevel.from_rows(empty_rows, empty, G_all, h_all, CONSTRAINT_LEVEL)]
         for task in self.tasks:
             target = (
                 task.velocity_target(state, t) if velocity else task.acceleration_target(state, t)
             )
-            levels.append(HQPLevel.build(n, A=task.jacobian(state), b=target, name=task.name))
+            levels.append(
+                HQPLevel.from_rows(
+                    task.jacobian(state),
+                    np.asarray(target, dtype=float),
+                    empty_rows,
+                    empty,
+                    task.name,
+                )
+            )
         return levels
 
     def evaluate(self, t: float, q: npt.ArrayLike, qd: npt.ArrayLike | None = None) -> np.ndarray:

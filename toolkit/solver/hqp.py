@@ -31,11 +31,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
+from scipy.linalg.lapack import dgesdd as _dgesdd
 
 from toolkit.errors import InputError
+from toolkit.solver.priority import identity
 from toolkit.solver.qp_backends import QPBackend, QuadraticProgram, backend
 
 #: The smallest positive normal float (np.finfo is slow to ask on every call).
@@ -131,6 +134,40 @@ class HQPLevel:
             )
         return cls(A_, b_, G_, h_, lo, up, name)
 
+    @classmethod
+    def from_rows(
+        cls,
+        A: np.ndarray,
+        b: np.ndarray,
+        G: np.ndarray,
+        h: np.ndarray,
+        name: str = "",
+    ) -> HQPLevel:
+        """A level from float arrays already shaped (m_eq, n), (m_eq,), (m_in, n), (m_in,).
+
+        For a controller that builds its rows at every step: the shapes are compared and
+        the entries checked finite (one sum, each array's own check only if it is not),
+        without :meth:`build`'s conversions.
+
+        Raises:
+            InputError: Shapes that do not fit each other, or non-finite entries.
+        """
+        if (
+            A.ndim != 2
+            or G.ndim != 2
+            or A.shape[1] != G.shape[1]
+            or b.shape != A.shape[:1]
+            or h.shape != G.shape[:1]
+        ):
+            raise InputError(
+                f"level '{name}': shapes do not fit: A {A.shape}, b {b.shape}, "
+                f"G {G.shape}, h {h.shape}"
+            )
+        for what, array in (("A", A), ("b", b), ("G", G), ("h", h)):
+            if array.size and not _finite(array):
+                raise InputError(f"level '{name}': {what} has non-finite entries")
+        return cls(A, b, G, h, None, None, name)
+
     @property
     def n(self) -> int:
         """Number of variables."""
@@ -182,17 +219,34 @@ class LevelSlack:
 
 @dataclass(frozen=True)
 class HQPSolution:
-    """The solution and each level's slack.
+    """The solution, and each level's slack (computed when first asked for).
 
     Attributes:
         x: The joint velocities or accelerations.
-        slacks: One :class:`LevelSlack` per level, highest priority first.
+        levels: The levels solved, highest priority first.
         qp_solves: How many QPs the backend solved (0 when no inequality bound any level).
     """
 
     x: np.ndarray
-    slacks: tuple[LevelSlack, ...]
+    levels: tuple[HQPLevel, ...]
     qp_solves: int = field(default=0)
+
+    @cached_property
+    def slacks(self) -> tuple[LevelSlack, ...]:
+        """One :class:`LevelSlack` per level, highest priority first."""
+        x, slacks = self.x, []
+        for level in self.levels:
+            G, h = level.inequality_rows()
+            equality = x - level.b if level.A is identity(x.size) else level.A @ x - level.b
+            slacks.append(
+                LevelSlack(
+                    level.name,
+                    equality,
+                    np.maximum(G @ x - h, 0.0),
+                    max(1.0, _norm(level.b), _norm(h)),
+                )
+            )
+        return tuple(slacks)
 
     def slack(self, name: str) -> LevelSlack:
         """The slack of the level called ``name``.
@@ -242,6 +296,10 @@ class HierarchicalQP:
     def solve(self, levels: Sequence[HQPLevel], n: int) -> HQPSolution:
         """Solve ``levels`` (highest priority first) for x ∈ Rⁿ.
 
+        Every level's inequality rows are stacked once; level k's feasibility test reads the
+        rows of levels 0…k in one product, against the held limits of the levels above and
+        its own h + room.
+
         Raises:
             InputError: A level built for another n.
             QPError: The backend failed on a level's QP.
@@ -249,98 +307,135 @@ class HierarchicalQP:
         for level in levels:
             if level.n != n:
                 raise InputError(f"level '{level.name}' has {level.n} columns, expected {n}")
-        x = np.zeros(n)
-        Z = np.eye(n)
-        held_G = np.zeros((0, n))
-        held_h = np.zeros(0)
-        solves = 0
         rows = [level.inequality_rows() for level in levels]
+        G_all, h_all = _stack(rows, n)
+        room = self.tolerance * np.maximum(1.0, np.abs(h_all))
+        #: Row limits: the held ones (levels above) and, for the level at hand, h + room.
+        limit = h_all + room
+        x = np.zeros(n)
+        Z: np.ndarray | None = None  # None: the identity (nothing held yet)
+        solves = 0
+        end = 0
         for level, (G, h) in zip(levels, rows, strict=True):
-            if Z.shape[1] > 0:
-                step, Z, solved = self._level(level.A, level.b, G, h, x, Z, held_G, held_h)
-                solves += solved
-                x = x + step
-                # A backend meets the held rows to its own tolerance: hold what it reached,
-                # with room, so that a row is never exactly tight (degenerate) below.
-                held_h = np.maximum(held_h, held_G @ x + self._slack_room(held_h))
-            achieved = G @ x
-            held_G = np.vstack([held_G, G])
-            held_h = np.concatenate([held_h, np.maximum(h, achieved) + self._slack_room(h)])
-        if Z.shape[1] > 0:
-            z, solved = self._smallest(x, Z, held_G, held_h)
+            start, end = end, end + h.size
+            if Z is None or Z.shape[1] > 0:
+                x, Z, solved = self._level(level, h, x, Z, G_all[:end], limit[:end])
+                if solved:
+                    solves += 1
+                    # A backend meets the held rows to its own tolerance: hold what it
+                    # reached, with room, so that a row is never exactly tight below.
+                    if start:
+                        reached = G_all[:start] @ x
+                        limit[:start] = np.maximum(
+                            limit[:start],
+                            reached + self.tolerance * np.maximum(1.0, np.abs(limit[:start])),
+                        )
+            if end > start:
+                limit[start:end] = np.maximum(h, G @ x) + room[start:end]
+        if Z is None or Z.shape[1] > 0:
+            x, solved = self._smallest(x, Z, G_all, limit)
             solves += solved
-            x = x + Z @ z
-        slacks = tuple(
-            LevelSlack(
-                level.name,
-                level.A @ x - level.b,
-                np.maximum(G @ x - h, 0.0),
-                max(1.0, _norm(level.b), _norm(h)),
-            )
-            for level, (G, h) in zip(levels, rows, strict=True)
-        )
-        return HQPSolution(x, slacks, solves)
+        return HQPSolution(x, tuple(levels), solves)
 
     # --- one level -----------------------------------------------------------------
 
-    def _slack_room(self, h: np.ndarray) -> np.ndarray:
-        return self.tolerance * np.maximum(1.0, np.abs(h))
-
-    def _feasible(self, G: np.ndarray, h: np.ndarray, x: np.ndarray) -> bool:
-        if h.size == 0:
-            return True
-        return bool((G @ x <= h + self._slack_room(h)).all())
-
     def _level(
         self,
-        A: np.ndarray,
-        b: np.ndarray,
-        G: np.ndarray,
-        h: np.ndarray,
+        level: HQPLevel,
+        own_h: np.ndarray,
         x: np.ndarray,
-        Z: np.ndarray,
-        held_G: np.ndarray,
-        held_h: np.ndarray,
+        Z: np.ndarray | None,
+        G: np.ndarray,
+        limit: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray, int]:
-        """One level: the step in x, the basis Z of what it leaves free, and the QPs solved."""
-        r = Z.shape[1]
-        AZ = A @ Z
-        residual = b - A @ x
-        if AZ.shape[0]:
-            U, sigma, Vt = np.linalg.svd(AZ, full_matrices=True)
-            top = max(float(sigma[0]), _TINY)
+        """One level: the new x, the basis Z of what it leaves free, and the QPs solved.
+
+        ``G`` and ``limit`` are the inequality rows of every higher level and then this
+        one's own (the last ``own_h.size``), whose limit is h + room.
+        """
+        A, b = level.A, level.b
+        n = x.size
+        if A.shape[0] and A is identity(n):
+            # A = I: A Z = Z has orthonormal columns, so (A Z)⁺ = Zᵀ and it sees every one.
+            residual = b - x
+            if Z is None:
+                AZ, unseen, free, candidate = (
+                    identity(n),
+                    np.zeros((0, n)),
+                    np.zeros((n, 0)),
+                    b.copy(),
+                )
+            else:
+                AZ, unseen, free = Z, np.zeros((0, Z.shape[1])), Z[:, :0]
+                candidate = x + Z @ (Z.T @ residual)
+            scale = 1.0
+        elif A.shape[0]:
+            AZ, residual = (A if Z is None else A @ Z), b - A @ x
+            U, sigma, Vt = _svd(AZ)
+            top = max(float(sigma[0]), _TINY) if sigma.size else _TINY
             rank = int(np.count_nonzero(sigma > self.rcond * top))
-            inverse = 1.0 / sigma[:rank]
-            z = Vt[:rank].T @ (inverse * (U[:, :rank].T @ residual))
+            z = Vt[:rank].T @ ((U[:, :rank].T @ residual) / sigma[:rank])
+            unseen = Vt[rank:]
+            free = unseen.T if Z is None else Z @ unseen.T
+            candidate = x + (z if Z is None else Z @ z)
             scale = top**2
         else:
-            Vt, rank, z, scale = np.eye(r), 0, np.zeros(r), 1.0
-        unseen = Vt[rank:]
-        free = Z @ unseen.T if rank else Z
-        step = Z @ z
-        candidate = x + step
-        if self._feasible(G, h, candidate) and self._feasible(held_G, held_h, candidate):
-            return step, free, 0
-        m = h.size
+            AZ, residual, unseen, candidate, scale = A, b, None, x, 1.0
+            free = np.eye(n) if Z is None else Z
+        if not G.shape[0] or bool((G @ candidate <= limit).all()):
+            return candidate, free, 0
+        # The least-squares step breaks a row: the level's QP in (z, w).
+        basis = np.eye(n) if Z is None else Z
+        r, m = basis.shape[1], own_h.size
         P = np.zeros((r + m, r + m))
-        P[:r, :r] = AZ.T @ AZ + self.regularization * scale * (unseen.T @ unseen)
+        regularised = np.eye(r) if unseen is None else unseen.T @ unseen
+        P[:r, :r] = AZ.T @ AZ + self.regularization * scale * regularised
         P[r:, r:] = np.eye(m)
-        c = np.concatenate([-(AZ.T @ residual), np.zeros(m)])
-        own = np.hstack([G @ Z, -np.eye(m)])
-        held = np.hstack([held_G @ Z, np.zeros((held_G.shape[0], m))])
-        problem = QuadraticProgram(
-            P, c, np.vstack([own, held]), np.concatenate([h - G @ x, held_h - held_G @ x])
-        )
-        y = self.qp.solve(problem)
-        return Z @ y[:r], free, 1
+        c = np.zeros(r + m)
+        c[:r] = -(AZ.T @ residual)
+        rows = np.zeros((G.shape[0], r + m))
+        rows[:, :r] = G @ basis
+        held = G.shape[0] - m
+        rows[held:, r:] = -np.eye(m)
+        bound = limit - G @ x
+        bound[held:] = own_h - G[held:] @ x  # its own rows ask for h itself
+        y = self.qp.solve(QuadraticProgram(P, c, rows, bound))
+        return x + basis @ y[:r], free, 1
 
     def _smallest(
-        self, x: np.ndarray, Z: np.ndarray, held_G: np.ndarray, held_h: np.ndarray
+        self, x: np.ndarray, Z: np.ndarray | None, G: np.ndarray, limit: np.ndarray
     ) -> tuple[np.ndarray, int]:
-        """The step that leaves the smallest ‖x‖ in what every level left free."""
-        z = -(Z.T @ x)
-        if self._feasible(held_G, held_h, x + Z @ z):
-            return z, 0
-        r = Z.shape[1]
-        problem = QuadraticProgram(np.eye(r), Z.T @ x, held_G @ Z, held_h - held_G @ x)
-        return self.qp.solve(problem), 1
+        """The x that leaves the smallest ‖x‖ in what every level left free."""
+        if Z is None:
+            candidate = np.zeros_like(x)
+            basis = np.eye(x.size)
+        else:
+            candidate = x - Z @ (Z.T @ x)
+            basis = Z
+        if not G.shape[0] or bool((G @ candidate <= limit).all()):
+            return candidate, 0
+        r = basis.shape[1]
+        problem = QuadraticProgram(np.eye(r), basis.T @ x, G @ basis, limit - G @ x)
+        return x + basis @ self.qp.solve(problem), 1
+
+
+def _stack(rows: list[tuple[np.ndarray, np.ndarray]], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every level's (G, h) stacked (one array each; no copy when one level has rows)."""
+    filled = [(G, h) for G, h in rows if h.size]
+    if not filled:
+        return np.zeros((0, n)), np.zeros(0)
+    if len(filled) == 1:
+        return filled[0][0], filled[0][1]
+    return np.vstack([G for G, _ in filled]), np.concatenate([h for _, h in filled])
+
+
+def _svd(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """U, σ, Vᵀ of ``matrix`` (full), by LAPACK's dgesdd as ``np.linalg.svd`` computes it.
+
+    Called directly: for the few-by-seven matrices of a control step numpy's wrapper costs
+    several times the factorisation.
+    """
+    U, sigma, Vt, info = _dgesdd(matrix, full_matrices=1)
+    if info != 0:  # not converged (or a bad argument): numpy's driver raises LinAlgError
+        return np.linalg.svd(matrix, full_matrices=True)
+    return U, sigma, Vt

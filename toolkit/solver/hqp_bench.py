@@ -8,9 +8,11 @@ update (forward kinematics, coal distances), the constraint rows, the tasks and 
 lexicographic solve. Velocity level: clearance (γ = 20) and joint bounds, then the tip;
 acceleration level: the second-order barriers, then the tip, then the damped free dynamics.
 
-pink's comparable job (``--peers``, needs ``pip install pin-pink``): ``Configuration`` update
+pink's comparable jobs (``--peers``, needs ``pip install pin-pink``): ``Configuration`` update
 and ``solve_ik`` with a tip ``FrameTask`` (position only) and a ``PostureTask`` weighted in
-one QP, pink's joint-position limit, the same quadprog backend. It has no obstacle rows.
+one QP, pink's joint-position limit, the same quadprog backend; once without obstacles and
+once with the same three as pink's ``SelfCollisionBarrier`` on the same 21 coal pairs (pink
+has no acceleration level, so the acceleration row has no pink counterpart).
 
 Run ``python -m toolkit.solver.hqp_bench [--repeat N] [--peers] [--json]``; nothing here
 is timed in the tests.
@@ -148,34 +150,62 @@ def bench_hqp(repeat: int = 300, seed: int = 0) -> list[BenchRow]:
 def bench_pink(repeat: int = 300, seed: int = 0) -> list[BenchRow]:
     """Median time of pink's configuration update and ``solve_ik`` on the 7-link arm [µs].
 
+    Two jobs: the tip and a posture (pink's job, no obstacle), and the same with the three
+    obstacles of :func:`bench_hqp` as pink's ``SelfCollisionBarrier`` on the same 21
+    link–obstacle pairs of the same coal geometry (ḣ ≥ −γ h with h = d − d_min, γ = 20,
+    d_min = 0.01 m: the clearance rows of the HQP's velocity level). pink's configuration
+    update then also computes the distances, as our state update does.
+
     Raises:
         InputError: pink is not installed.
     """
     try:
         import pink
+        from pink.barriers import SelfCollisionBarrier
         from pink.tasks import FrameTask, PostureTask
     except ImportError:
         raise InputError("pink is not installed (pip install pin-pink)") from None
-    import pinocchio as pin
 
     model = load(arm_urdf_string(PRESETS["arm7"]))
     q0 = PRESETS["arm7"].q0_array
     rng = np.random.default_rng(seed)
-    configuration = pink.Configuration(model.model, model.model.createData(), q0)
-    tip = FrameTask("tip", position_cost=1.0, orientation_cost=0.0)
-    target = configuration.get_transform_frame_to_world("tip").copy()
-    target.translation = target.translation + np.array([0.0, 0.3, 0.0])
-    tip.set_target(target)
-    posture = PostureTask(cost=1e-3)
-    posture.set_target(q0)
     states = [q0 + 0.01 * rng.normal(size=7) for _ in range(16)]
+    scene = CollisionScene(model, _obstacles(model, q0))
+    rows = []
+    for case, obstacles in (("pink solve_ik, arm7", False), ("pink solve_ik, 3 obstacles", True)):
+        if obstacles:
+            configuration = pink.Configuration(
+                model.model,
+                model.model.createData(),
+                q0,
+                collision_model=scene.geometry_model,
+                collision_data=scene.make_geometry_data(),
+            )
+            pairs = len(scene.geometry_model.collisionPairs)
+            barriers = [SelfCollisionBarrier(pairs, gain=20.0, d_min=0.01)]
+        else:
+            configuration = pink.Configuration(model.model, model.model.createData(), q0)
+            barriers, pairs = [], 0
+        tip = FrameTask("tip", position_cost=1.0, orientation_cost=0.0)
+        target = configuration.get_transform_frame_to_world("tip").copy()
+        target.translation = target.translation + np.array([0.0, 0.3, 0.0])
+        tip.set_target(target)
+        posture = PostureTask(cost=1e-3)
+        posture.set_target(q0)
 
-    def step(i: int) -> object:
-        configuration.update(states[i % len(states)])
-        return pink.solve_ik(configuration, [tip, posture], _DT, solver="quadprog")
+        def step(
+            i: int,
+            configuration: pink.Configuration = configuration,
+            tasks: tuple = (tip, posture),
+            barriers: list = barriers,
+        ) -> object:
+            configuration.update(states[i % len(states)])
+            return pink.solve_ik(
+                configuration, list(tasks), _DT, solver="quadprog", barriers=barriers
+            )
 
-    del pin
-    return [BenchRow("pink solve_ik, arm7", "velocity", _median_us(step, repeat), 0, 1.0)]
+        rows.append(BenchRow(case, "velocity", _median_us(step, repeat), pairs, 1.0))
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
