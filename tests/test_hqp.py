@@ -181,3 +181,86 @@ def test_bad_levels_and_backends_raise():
         backend("cvxopt")
     with pytest.raises(InputError, match="regularization"):
         HierarchicalQP(regularization=0.0)
+
+
+def _with_shared_identity(levels: list[HQPLevel]) -> list[HQPLevel]:
+    """The same levels, each A = I replaced by the solver's shared read-only identity."""
+    from toolkit.solver.priority import identity
+
+    out = []
+    for level in levels:
+        A = level.A
+        if A.shape[0] == A.shape[1] and np.array_equal(A, np.eye(A.shape[1])):
+            A = identity(A.shape[1])
+        out.append(HQPLevel(A, level.b, level.G, level.h, level.lower, level.upper, level.name))
+    return out
+
+
+def test_an_identity_level_in_closed_form_equals_the_general_path():
+    """A = I recognised by identity (A Z = Z, no SVD) gives the SVD path's x and slacks,
+    with and without binding inequalities, first or after other levels."""
+    from toolkit.solver.priority import identity
+
+    rng = np.random.default_rng(11)
+    solver = HierarchicalQP()
+    worst, with_qp = 0.0, 0
+    for k in range(40):
+        levels = _inequality_problem(rng)
+        if k % 4 == 0:  # the identity level first, with nothing held above it
+            levels = [levels[2], levels[1]]
+        general = solver.solve(levels, 7)
+        shortcut = solver.solve(_with_shared_identity(levels), 7)
+        assert any(level.A is identity(7) for level in shortcut.levels)
+        worst = max(worst, float(np.max(np.abs(general.x - shortcut.x))))
+        with_qp += general.qp_solves > 0
+        for a, b in zip(general.slacks, shortcut.slacks, strict=True):
+            assert a.norm == pytest.approx(b.norm, rel=1e-9, abs=1e-9)
+    assert worst < 1e-9
+    assert with_qp > 20  # most of these problems bind an inequality
+
+
+def test_from_rows_is_build_without_the_conversions():
+    rng = np.random.default_rng(12)
+    A, b, G, h = rng.normal(size=(2, 5)), rng.normal(size=2), rng.normal(size=(3, 5)), np.ones(3)
+    fast = HQPLevel.from_rows(A, b, G, h, "tip")
+    checked = HQPLevel.build(5, A=A, b=b, G=G, h=h, name="tip")
+    for name in ("A", "b", "G", "h"):
+        assert np.array_equal(getattr(fast, name), getattr(checked, name))
+    with pytest.raises(InputError, match="shapes do not fit"):
+        HQPLevel.from_rows(A, b[:1], G, h, "tip")
+    with pytest.raises(InputError, match="shapes do not fit"):
+        HQPLevel.from_rows(A, b, G[:, :4], h, "tip")
+    for name in ("A", "b", "G", "h"):
+        arrays = {"A": A.copy(), "b": b.copy(), "G": G.copy(), "h": h.copy()}
+        arrays[name].flat[0] = np.nan
+        with pytest.raises(InputError, match=f"{name} has non-finite"):
+            HQPLevel.from_rows(arrays["A"], arrays["b"], arrays["G"], arrays["h"], "tip")
+
+
+def test_an_svd_that_lapack_does_not_converge_falls_back_to_numpy(monkeypatch):
+    from toolkit.solver import hqp
+
+    rng = np.random.default_rng(13)
+    levels = _inequality_problem(rng)
+    expected = HierarchicalQP().solve(levels, 7).x
+    calls = []
+
+    def failing(matrix, full_matrices=1):
+        calls.append(matrix.shape)
+        return None, None, None, 1  # dgesdd's info > 0: not converged
+
+    monkeypatch.setattr(hqp, "_dgesdd", failing)
+    assert np.allclose(HierarchicalQP().solve(levels, 7).x, expected, atol=1e-12)
+    assert calls
+
+
+def test_slacks_are_computed_from_the_solution_when_asked():
+    rng = np.random.default_rng(14)
+    levels = _inequality_problem(rng)
+    solution = HierarchicalQP().solve(levels, 7)
+    assert "slacks" not in solution.__dict__  # not computed by solve
+    for level, slack in zip(levels, solution.slacks, strict=True):
+        G, h = level.inequality_rows()
+        assert np.array_equal(slack.equality, level.A @ solution.x - level.b)
+        assert np.array_equal(slack.inequality, np.maximum(G @ solution.x - h, 0.0))
+    assert solution.slacks is solution.slacks  # computed once

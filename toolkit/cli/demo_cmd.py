@@ -39,8 +39,8 @@ def run(args: argparse.Namespace) -> int:
 
     logging.getLogger("distributed").setLevel(logging.ERROR)
     print(
-        "the k_o sweeps of every thesis-potential case first (no output until they end), "
-        "then every run"
+        "the k_o sweeps of every thesis-potential case and every run, on one cluster "
+        "(a line per run as it ends; the sweeps' runs are not listed)"
     )
     sys.stdout.flush()
     rows = run_all(args.out, max(1, args.jobs), progress, force=args.force)

@@ -99,12 +99,13 @@ def gain_sweeps() -> list[str]:
     return [name for name in shipped_sweeps() if name.endswith(GAIN_SWEEP_SUFFIX)]
 
 
-def run_gain_sweeps(out: Path, workers: int) -> list[str]:
+def run_gain_sweeps(out: Path, workers: int, client: Any = None) -> list[str]:
     """Run every sweep of :func:`gain_sweeps` into ``OUT/sweeps/NAME`` on one Dask cluster.
 
     The sweeps share the cluster's workers, their variants interleaved; each folder is a
     sweep folder as ``sweep`` makes it (resumable: a variant already in its journal is not
-    run again). Returns the sweeps' names.
+    run again). ``client``: a cluster to share (default: one of ``workers`` processes, for
+    the sweeps alone). Returns the sweeps' names.
     """
     from concurrent.futures import ThreadPoolExecutor
 
@@ -113,18 +114,88 @@ def run_gain_sweeps(out: Path, workers: int) -> list[str]:
     from toolkit.studies.spec import load_sweep
 
     names = gain_sweeps()
-    with open_client(None, workers) as client, ThreadPoolExecutor(len(names) or 1) as threads:
-        outcomes = list(
-            threads.map(
-                lambda name: run_sweep(
-                    load_sweep(name), Path(out) / "sweeps" / name, client=client
-                ),
-                names,
+
+    def sweep_all(client: Any) -> list[Any]:
+        with ThreadPoolExecutor(len(names) or 1) as threads:
+            return list(
+                threads.map(
+                    lambda name: run_sweep(
+                        load_sweep(name), Path(out) / "sweeps" / name, client=client
+                    ),
+                    names,
+                )
             )
-        )
+
+    if client is None:
+        with open_client(None, workers) as own:
+            outcomes = sweep_all(own)
+    else:
+        outcomes = sweep_all(client)
     for outcome in outcomes:
         write_figures(outcome.folder, outcome.spec, outcome.table)
     return names
+
+
+#: Dask priorities of the report's runs beside the sweeps' variants (priority 0, higher
+#: first): the costliest third before them, the cheapest third after, so that no long run
+#: is left alone at the end.
+_FIRST, _LAST = 1, -1
+
+
+def _run_on_cluster(
+    work: list[tuple[PlannedRun, str, bool]],
+    planned: list[PlannedRun],
+    out: Path,
+    jobs: int,
+    progress: Callable[[int, int, ReportRow], None] | None,
+) -> tuple[list[ReportRow], list[str], float]:
+    """The sweeps and the runs on one Dask cluster of ``jobs`` workers, one queue.
+
+    Returns the rows (in plan order), the sweeps' names, and when the sweeps' last run
+    ended [s after the start].
+    """
+    import threading
+
+    from distributed import as_completed as completed
+
+    from toolkit.studies.engine import open_client
+
+    start = time.perf_counter()
+    ranked = sorted(range(len(work)), key=lambda i: -_cost(planned[i]))
+    third = max(1, len(ranked) // 3)
+    priority = {
+        i: _FIRST if rank < third else _LAST if rank >= len(ranked) - third else 0
+        for rank, i in enumerate(ranked)
+    }
+    box: dict[str, Any] = {}
+    with open_client(None, jobs) as client:
+
+        def sweeps() -> None:
+            try:
+                box["names"] = run_gain_sweeps(out, jobs, client)
+            except BaseException as error:  # re-raised in the caller's thread
+                box["error"] = error
+            box["seconds"] = time.perf_counter() - start
+
+        thread = threading.Thread(target=sweeps, name="gain-sweeps")
+        thread.start()
+        futures = {
+            client.submit(_run, work[i], key=f"report-run-{i}", priority=priority[i], pure=False): i
+            for i in ranked
+        }
+        done: dict[int, ReportRow] = {}
+        try:
+            for future in completed(list(futures)):
+                index = futures[future]
+                done[index] = future.result()
+                future.release()
+                if progress is not None:
+                    progress(len(done), len(work), done[index])
+        finally:
+            thread.join()
+    if "error" in box:
+        raise box["error"]
+    return [done[i] for i in range(len(work))], box["names"], box["seconds"]
 
 
 def run_all(
@@ -134,7 +205,10 @@ def run_all(
     force: bool = False,
     sweeps: bool = True,
 ) -> list[ReportRow]:
-    """Run the gain sweeps, then every run of :func:`plan` (``jobs`` processes); report.
+    """Run the gain sweeps and every run of :func:`plan` (``jobs`` processes); report.
+
+    With more than one job, sweeps and runs share one Dask cluster and one queue (the
+    costliest runs first, the cheapest last); with one, the sweeps run first.
 
     Every run folder and ``REPORT.md`` is checked first (:mod:`toolkit.outputs`): nothing
     runs when one of them may not be written (an earlier demo's need ``force``).
@@ -146,11 +220,18 @@ def run_all(
     for run in planned:
         check_folder(Path(out).resolve() / run.folder, force, RUN_FILES)
     start = time.perf_counter()
-    names = run_gain_sweeps(Path(out), jobs) if sweeps else []
-    sweep_seconds = time.perf_counter() - start
     work = [(run, str(out), force) for run in planned]
     rows: list[ReportRow] = []
-    if jobs > 1:
+    names: list[str] = []
+    sweep_seconds = 0.0
+    if sweeps and jobs > 1:  # one cluster, one queue: no phase waits for another's tail
+        rows, names, sweep_seconds = _run_on_cluster(work, planned, Path(out), jobs, progress)
+    elif sweeps:
+        names = run_gain_sweeps(Path(out), jobs)
+        sweep_seconds = time.perf_counter() - start
+    if rows:
+        pass  # run on the cluster beside the sweeps
+    elif jobs > 1:
         # the costliest runs first, so that no long run is left alone at the end; the rows
         # come back in plan order
         order = sorted(range(len(work)), key=lambda i: -_cost(planned[i]))
@@ -319,8 +400,8 @@ def render(
     lines = [
         "# Chapter 5 of the thesis: each figure as printed, then the project's variants",
         "",
-        f"{len(rows)} runs in {seconds:.0f} s on {jobs} process(es) (`make demo`), of which "
-        f"the k_o sweeps {sweep_seconds:.0f} s.",
+        f"{len(rows)} runs and the k_o sweeps in {seconds:.0f} s on {jobs} process(es) "
+        f"(`make demo`; the sweeps' last run ended after {sweep_seconds:.0f} s).",
         "",
         *_summary(rows),
         "**How a verdict is decided** (computed from each run's `metrics.json` by one "

@@ -21,6 +21,12 @@ With equality rows only this is exactly the recursive null-space solution of
 :class:`~toolkit.solver.priority.PrioritySolver` (eq. 4.17 for two levels), so the two agree
 to rounding. After the last level, whatever freedom is left goes to the smallest ‖x‖.
 
+A level whose A is the solver's shared identity (:func:`~toolkit.solver.priority.identity`,
+a posture or potential task, J₂ = I) needs no SVD: A Z = Z has orthonormal columns, so its
+step is Z Zᵀ(b − x) and it leaves nothing free. Every level's inequality rows are stacked
+once per solve, so a level's feasibility test is one product over its own rows and those it
+holds. Each level's slack is computed from x when first asked for (:attr:`HQPSolution.slacks`).
+
 The formulation never calls a QP library: each QP is a
 :class:`~toolkit.solver.qp_backends.QuadraticProgram` record handed to a
 :class:`~toolkit.solver.qp_backends.QPBackend`.
