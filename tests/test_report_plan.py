@@ -162,3 +162,18 @@ def test_a_full_run_counts_in_the_study_as_its_first_contact() -> None:
         50.0, metrics | {"collisions": {}, "min_clearance": 0.01, "reproduced": True}
     )
     assert clean.avoids and clean.status == "completed"
+
+
+def test_the_as_printed_run_takes_its_own_step_and_variants_name_it() -> None:
+    """``[sim] dt_as_printed``: the printed run steps at it; every variant lists the step."""
+    from toolkit.scenarios.as_printed import as_printed, changes
+    from toolkit.scenarios.registry import load_scenario
+
+    scenario = load_scenario("fig5_12")
+    assert scenario.sim["dt_as_printed"] == 0.0005 and scenario.sim["dt"] == 0.001
+    printed = as_printed(scenario)
+    assert printed.sim["dt"] == 0.0005 and printed.sim["dt_as_printed"] is None
+    assert "dt 0.0005 → 0.001" in changes(printed, scenario)
+    plain = load_scenario("fig5_5")  # no dt_as_printed: the printed run keeps dt
+    assert as_printed(plain).sim["dt"] == plain.sim["dt"]
+    assert not any(item.startswith("dt ") for item in changes(as_printed(plain), plain))

@@ -134,6 +134,14 @@ def test_printed_gains_are_kept_beside_the_chosen_ones() -> None:
         ),
         (lambda t: t.replace("radius = 0.1", "radius = 0.1\nsize = [1, 1]"), r"obstacles\[0\]"),
         (lambda t: t.replace("[sim]", '[sim]\nintegrator = "euler"'), r"\[sim\].integrator"),
+        (
+            lambda t: t.replace("[sim]", "[sim]\ndt_as_printed = -0.001"),
+            r"\[sim\].dt_as_printed must be positive",
+        ),
+        (
+            lambda t: t.replace("[sim]", "[sim]\ndt_as_printed = 5.0"),
+            r"\[sim\].dt_as_printed = 5.0 is longer than \[trajectory\].duration",
+        ),
         (lambda t: t + "\n[[[", "not valid TOML"),
         (lambda t: t.replace('name = "mine"', 'name = "mine"\nexpect_hits = [[1]]'), "expect_hits"),
         (

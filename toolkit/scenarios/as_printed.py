@@ -24,14 +24,19 @@ def as_printed(scenario: Scenario) -> Scenario:
 
     A scenario without ``[printed]`` is its own as-printed run (the thesis gives nothing that
     it changes). ``[printed].without_obstacles`` drops the obstacles (Fig. 5.4: "no obstacle
-    in its path").
+    in its path"). ``[sim].dt_as_printed`` is the step of this run when the printed gains
+    need a finer one than the shipped control (they diverge at its step).
     """
+    sim = scenario.sim
+    if sim.get("dt_as_printed") is not None:  # the printed gains need a finer step
+        sim = {**sim, "dt": sim["dt_as_printed"], "dt_as_printed": None}
     if scenario.printed_control is None:
-        return scenario
+        return replace(scenario, sim=sim)
     obstacles = () if scenario.printed_without_obstacles else scenario.obstacles
     return replace(
         scenario,
         control=dict(scenario.printed_control),
+        sim=sim,
         obstacles=obstacles,
         expect=scenario.printed_expect or scenario.expect,
         expect_hits=() if scenario.printed_without_obstacles else scenario.expect_hits,

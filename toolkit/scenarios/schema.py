@@ -87,6 +87,7 @@ _SIM = {
     "atol",
     "max_joint_speed",
     "stop_on_collision",
+    "dt_as_printed",
 }
 SECONDARY = ("obstacles", "joint_limits", "manipulability")
 
@@ -471,9 +472,15 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         "atol": _number(sim, "atol", "[sim]", True, 1e-9),
         "max_joint_speed": _number(sim, "max_joint_speed", "[sim]", True, 1e4),
         "stop_on_collision": sim.get("stop_on_collision", False),
+        "dt_as_printed": _time(sim, "dt_as_printed", "[sim]") if "dt_as_printed" in sim else None,
     }
     if not isinstance(sim_checked["stop_on_collision"], bool):
         raise ScenarioError("[sim].stop_on_collision must be true or false")
+    if sim_checked["dt_as_printed"] is not None and sim_checked["dt_as_printed"] > duration:
+        raise ScenarioError(
+            f"[sim].dt_as_printed = {sim_checked['dt_as_printed']!r} is longer than "
+            f"[trajectory].duration = {duration!r}"
+        )
     printed, printed_control, sources, without = _printed(data, raw_control)
     printed_expect = None
     if "expect" in printed:
