@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -45,3 +46,60 @@ def write_bytes_atomic(path: Path, data: bytes) -> Path:
 def write_text_atomic(path: Path, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`write_bytes_atomic`."""
     return write_bytes_atomic(path, text.encode("utf-8"))
+
+
+#: Largest text input (scenario, sweep) read [bytes]; URDFs have their own cap.
+MAX_INPUT_BYTES = 4 * 1024 * 1024
+
+
+def read_input_bytes(path: str | Path, limit: int = MAX_INPUT_BYTES) -> bytes:
+    """Read a user's input file whole, refusing what is not a regular file or is too large.
+
+    The file is opened without blocking (a FIFO in place of a file is refused, never
+    waited on) and checked with ``fstat`` on the open descriptor, so a device such as
+    ``/dev/zero`` or a named pipe is never read; at most ``limit + 1`` bytes are read.
+
+    Args:
+        path: The file.
+        limit: Largest size accepted [bytes].
+
+    Returns:
+        The file's bytes.
+
+    Raises:
+        OSError: The file cannot be opened or read (the caller names what it was for).
+        ValueError: Not a regular file, or larger than ``limit`` (the message says which).
+    """
+    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    try:
+        info = os.fstat(descriptor)
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError("not a regular file")
+        if info.st_size > limit:
+            raise ValueError(f"larger than {limit} bytes")
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(descriptor, min(1 << 20, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        if size > limit:
+            raise ValueError(f"larger than {limit} bytes")
+        return b"".join(chunks)
+    finally:
+        os.close(descriptor)
+
+
+def read_input_text(path: str | Path, limit: int = MAX_INPUT_BYTES) -> str:
+    """:func:`read_input_bytes` decoded as UTF-8 (a leading byte-order mark dropped).
+
+    Raises:
+        OSError: The file cannot be opened or read.
+        ValueError: Not a regular file, too large, or not UTF-8 text.
+    """
+    data = read_input_bytes(path, limit)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValueError("not UTF-8 text") from None

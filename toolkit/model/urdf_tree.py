@@ -16,6 +16,7 @@ from xml.etree import ElementTree
 import numpy as np
 
 from toolkit.errors import InertialError, UnsupportedJointError, UrdfSyntaxError
+from toolkit.io_utils import read_input_bytes
 from toolkit.model.normalise import normalise
 from toolkit.model.xml_numbers import (
     MAX_INERTIA,
@@ -135,12 +136,11 @@ def read_urdf_text(path_or_xml: str | Path) -> tuple[str, str]:
     path = Path(path_or_xml)
     source = str(path)
     try:
-        with path.open("rb") as stream:
-            data = stream.read(MAX_URDF_BYTES + 1)
+        data = read_input_bytes(path, MAX_URDF_BYTES)
     except OSError as error:
         raise UrdfSyntaxError(f"cannot read the file ({error.strerror or error})", source) from None
-    if len(data) > MAX_URDF_BYTES:
-        raise UrdfSyntaxError(f"file larger than {MAX_URDF_BYTES} bytes", source)
+    except ValueError as error:
+        raise UrdfSyntaxError(f"cannot read the file ({error})", source) from None
     try:
         return data.decode("utf-8-sig"), source  # -sig: a byte-order mark is not text
     except UnicodeDecodeError:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from toolkit.errors import InputError
+from toolkit.io_utils import read_input_text
 
 
 class ScenarioError(InputError):
@@ -517,7 +518,10 @@ def read_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
+        text = read_input_text(path)
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise ScenarioError(f"{path}: cannot read the scenario ({reason})") from None
+    except ValueError as error:
         raise ScenarioError(f"{path}: cannot read the scenario ({error})") from None
     return parse_scenario(text, str(path))

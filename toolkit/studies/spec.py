@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from toolkit.errors import InputError
+from toolkit.io_utils import read_input_text
 from toolkit.scenarios.registry import shipped_names
 from toolkit.scenarios.schema import ScenarioError, parse_mapping
 
@@ -225,6 +226,16 @@ def _flatten(table: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
     return pairs
 
 
+def _read_file(path: Path, what: str) -> str:
+    """A sweep's or its scenario's text (a regular file of at most 4 MiB, UTF-8)."""
+    try:
+        return read_input_text(path)
+    except OSError as error:
+        raise SweepError(f"{what} ({error.strerror or error})") from None
+    except ValueError as error:
+        raise SweepError(f"{what} ({error})") from None
+
+
 def _shipped_scenario(name: str) -> resources.abc.Traversable:
     return resources.files("toolkit.scenarios").joinpath("data", f"{name}.toml")
 
@@ -237,10 +248,7 @@ def _read_base(reference: Any, folder: Path | None) -> tuple[dict[str, Any], str
     if folder is not None and not path.is_absolute() and (folder / path).exists():
         path = folder / path
     if path.suffix == ".toml" or path.exists():
-        try:
-            text, source = path.read_text(encoding="utf-8"), str(path)
-        except (OSError, UnicodeDecodeError) as error:
-            raise SweepError(f"scenario '{reference}': cannot read it ({error})") from None
+        text, source = _read_file(path, f"scenario '{reference}': cannot read it"), str(path)
     else:
         entry = _shipped_scenario(reference)
         if not entry.is_file():
@@ -370,10 +378,7 @@ def load_sweep(name_or_file: str | Path) -> SweepSpec:
     """
     path = Path(name_or_file)
     if path.suffix == ".toml" or path.exists():
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise SweepError(f"{path}: cannot read the sweep ({error})") from None
+        text = _read_file(path, f"{path}: cannot read the sweep")
         return parse_sweep(text, str(path), path.parent)
     entry = _shipped_sweeps().joinpath(f"{name_or_file}.toml")
     if not entry.is_file():
