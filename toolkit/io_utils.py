@@ -5,7 +5,9 @@ from __future__ import annotations
 import os
 import stat
 import tempfile
+import tomllib
 from pathlib import Path
+from typing import Any
 
 
 def _umask() -> int:
@@ -103,3 +105,16 @@ def read_input_text(path: str | Path, limit: int = MAX_INPUT_BYTES) -> str:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise ValueError("not UTF-8 text") from None
+
+
+def parse_toml(text: str) -> dict[str, Any]:
+    """Parse TOML text; nesting too deep to parse is a ``ValueError``, not a crash.
+
+    Raises:
+        ValueError: Not valid TOML (``tomllib.TOMLDecodeError`` is one), or nested deeper
+            than Python's parser can follow (hundreds of inline tables or arrays).
+    """
+    try:
+        return tomllib.loads(text)
+    except RecursionError:
+        raise ValueError("nested too deeply to read") from None
