@@ -19,6 +19,8 @@ import pyarrow.csv as pa_csv
 import pytest
 from distributed import Client
 
+from toolkit.errors import OutputError
+from toolkit.outputs import STAGING_PREFIX
 from toolkit.studies import Journal, SweepError, parse_sweep, read_table, resolve, run_sweep
 from toolkit.studies import engine as engine_module
 from toolkit.studies.evaluate import run_variant
@@ -114,11 +116,19 @@ def test_local_cluster_gives_the_table_of_one_by_one(reference: pa.Table, tmp_pa
     assert set(metrics) <= set(reference.column_names)
     # without --keep-runs: the table and the journal, nothing else
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        ".planar-toolkit-output.json",
         ".sweep",
+        "min_clearance_heatmap.png",
+        "min_clearance_vs_control.k_o.png",
+        "min_clearance_vs_control.potential.png",
         "results.csv",
         "results.parquet",
     ]
-    assert [p.name for p in (tmp_path / "out" / ".sweep").iterdir()] == ["journal.jsonl"]
+    assert sorted(p.name for p in (tmp_path / "out" / ".sweep").iterdir()) == [
+        "journal.jsonl",
+        "lock",
+        "sweep.json",
+    ]
     # a rerun skips every variant done
     again = run_sweep(spec, tmp_path / "out", workers=1)
     assert (again.ran, again.skipped, again.workers) == (0, 6, 0)
@@ -149,6 +159,7 @@ def test_keep_runs_writes_each_variants_run(cluster: DaskProcesses, tmp_path: Pa
     for row in rows[1:]:
         folder = runs / row["variant"]
         assert {p.name for p in folder.iterdir()} == {
+            ".planar-toolkit-output.json",  # each kept run is an output folder of its own
             "metrics.json",
             "result.npz",
             "arm.png",
@@ -158,13 +169,15 @@ def test_keep_runs_writes_each_variants_run(cluster: DaskProcesses, tmp_path: Pa
         metrics = json.loads((folder / "metrics.json").read_text())
         assert metrics["min_clearance"] == row["min_clearance"]
         assert metrics["status"] == row["status"]
-    assert not (tmp_path / "out" / ".sweep" / "staging").exists()
+    assert not any(
+        p.name.startswith(STAGING_PREFIX) for p in (tmp_path / "out" / ".sweep").iterdir()
+    )
 
 
 def test_a_folder_that_is_not_a_sweeps_is_refused(tmp_path: Path) -> None:
     (tmp_path / "mine.txt").write_text("keep me")
     spec = _spec(TINY + '[[axis]]\nkey = "control.k_o"\nvalues = [50.0]\n')
-    with pytest.raises(SweepError, match="holds files that are not a sweep's"):
+    with pytest.raises(OutputError, match="holds files that are not a sweep's"):
         run_sweep(spec, tmp_path, workers=1)
     assert [p.name for p in tmp_path.iterdir()] == ["mine.txt"]
 

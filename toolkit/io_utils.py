@@ -30,8 +30,13 @@ def write_bytes_atomic(path: Path, data: bytes) -> Path:
         ``path``.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # The temporary name stays well under the 255-byte limit whatever the target's length.
+        prefix = f".{path.name[:_TEMPORARY_STEM]}."
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=".tmp")
+    except OSError as error:
+        raise _naming(error, path) from None
     try:
         os.chmod(temporary, _FILE_MODE)  # mkstemp makes 0600; give the usual 0666 & ~umask
         with os.fdopen(handle, "wb") as stream:
@@ -39,10 +44,23 @@ def write_bytes_atomic(path: Path, data: bytes) -> Path:
             stream.flush()
             os.fsync(stream.fileno())
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
+        if isinstance(error, OSError):
+            raise _naming(error, path) from None
         raise
     return path
+
+
+#: Characters of the target's name kept in a temporary file's name.
+_TEMPORARY_STEM = 64
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """``error`` with the file it concerns (a full disk reports none of its own)."""
+    if error.filename is not None:
+        return error
+    return type(error)(error.errno, error.strerror or str(error), str(path))
 
 
 def write_text_atomic(path: Path, text: str) -> Path:

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
+import threading
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -106,7 +108,26 @@ class _Terminated(BaseException):
     """SIGTERM, raised in the main thread so that a run cleans up its staging folder."""
 
 
+#: After SIGTERM, how long the command may take to clean up before it exits regardless [s].
+TERMINATE_GRACE = 20.0
+
+
+def _exit_now() -> None:
+    _say("error: terminated (cleanup did not finish in time)")
+    os._exit(EXIT_TERMINATED)
+
+
 def _on_sigterm(signum: int, frame: object) -> None:
+    """Raise :class:`_Terminated` in the main thread, and exit within a grace period anyway.
+
+    The exception unwinds the command (staging folders removed, locks released). Raised
+    inside a callback that swallows exceptions (a garbage-collector callback of a library),
+    it would be lost: the watchdog thread then ends the process after
+    :data:`TERMINATE_GRACE` seconds, leaving what a kill leaves (recovered by the next run).
+    """
+    watchdog = threading.Timer(TERMINATE_GRACE, _exit_now)
+    watchdog.daemon = True
+    watchdog.start()
     raise _Terminated
 
 
@@ -121,8 +142,6 @@ def _say(line: str) -> None:
 
 def _silence_stdout(stream: object) -> None:
     """Point stdout's descriptor at /dev/null, so that the flush at exit cannot fail."""
-    import os
-
     try:
         fd = stream.fileno()  # type: ignore[attr-defined]
         devnull = os.open(os.devnull, os.O_WRONLY)
@@ -140,7 +159,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     cleaned up, exit 143); a closed stdout (``| head -1``) ends it quietly (exit 141).
     """
     import signal
-    import threading
 
     from toolkit.text import EscapingStream, escape
 

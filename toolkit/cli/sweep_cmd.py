@@ -12,9 +12,12 @@ from toolkit.errors import InputError
 
 if TYPE_CHECKING:  # Dask and pyarrow are imported when the command runs, not on every command
     from toolkit.studies.engine import Progress, SweepOutcome
+    from toolkit.studies.estimate import SweepEstimate
 
 #: Exit status of a sweep Dask gave up on some variants of (rerun it to retry them).
 EXIT_VARIANTS_LOST = 3
+#: Exit status of a sweep that left variants without a result or a kept run (rerun it).
+EXIT_INCOMPLETE = 4
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -30,6 +33,16 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     parser.add_argument("--keep-runs", action="store_true", help="keep each variant's run files")
+    parser.add_argument(
+        "--max-steps",
+        type=int,
+        help="step cap of one variant, as for run (a variant above it is an invalid row)",
+    )
+    parser.add_argument(
+        "--max-total-steps",
+        type=int,
+        help="cap on the steps of all variants to run (default 10^7; the estimate is printed)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument(
         "--bench", action="store_true", help="measure the engine's overhead and speed-up instead"
@@ -61,11 +74,13 @@ class _Bar:
         sys.stderr.flush()
 
 
-def _summary(outcome: SweepOutcome, figures: list[Path]) -> str:
+def _summary(outcome: SweepOutcome) -> str:
+    from toolkit.text import escape
+
     counts = outcome.status_counts()
     where = f"on {outcome.workers} worker(s)" if outcome.workers else "(nothing to run)"
     lines = [
-        f"{outcome.spec.name}: {len(outcome.variants)} variants, {outcome.ran} run now, "
+        f"{escape(outcome.spec.name)}: {len(outcome.variants)} variants, {outcome.ran} run now, "
         f"{outcome.skipped} already done, in {outcome.elapsed_s:.1f} s {where}; "
         + ", ".join(f"{status} {count}" for status, count in sorted(counts.items()))
     ]
@@ -77,8 +92,8 @@ def _summary(outcome: SweepOutcome, figures: list[Path]) -> str:
     from toolkit.studies.table import CSV, PARQUET
 
     lines.append(f"table: {outcome.folder / PARQUET}, {outcome.folder / CSV}")
-    if figures:
-        lines.append("figures: " + ", ".join(str(p) for p in figures))
+    if outcome.figures:
+        lines.append("figures: " + ", ".join(str(p) for p in outcome.figures))
     return "\n".join(lines)
 
 
@@ -94,24 +109,47 @@ def run(args: argparse.Namespace) -> int:
         print(format_bench(run_bench()))
         return 0
     from toolkit.studies.engine import run_sweep
-    from toolkit.studies.figures import write_figures
     from toolkit.studies.spec import load_sweep
     from toolkit.studies.table import LOST
+    from toolkit.text import escape, slug
 
     if args.sweep is None:
         raise InputError("sweep: give a sweep file or a shipped sweep's name (or --bench)")
     spec = load_sweep(args.sweep)
-    out = args.out if args.out is not None else Path("out") / "sweeps" / spec.name
+    # The name is data from a file: one safe folder name, by the rule `run` uses.
+    out = args.out if args.out is not None else Path("out") / "sweeps" / slug(spec.name)
     bar = None if args.quiet or not sys.stderr.isatty() else _Bar()
+
+    def planned(plan: SweepEstimate) -> None:
+        if not args.quiet:
+            sys.stderr.write(f"{escape(spec.name)}: {plan.describe()}\n")
+
     try:
-        outcome = run_sweep(spec, out, args.scheduler, args.workers, args.keep_runs, progress=bar)
+        outcome = run_sweep(
+            spec,
+            out,
+            args.scheduler,
+            args.workers,
+            args.keep_runs,
+            progress=bar,
+            max_steps=args.max_steps,
+            max_total_steps=args.max_total_steps,
+            planned=planned,
+        )
     finally:
         if bar is not None:
             sys.stderr.write("\n")
-    figures = write_figures(outcome.folder, spec, outcome.table)
-    print(_summary(outcome, figures))
+    print(_summary(outcome))
     lost = outcome.status_counts().get(LOST, 0)
     if lost:
         sys.stderr.write(f"error: {lost} variant(s) lost with their workers; rerun to retry them\n")
         return EXIT_VARIANTS_LOST
+    if outcome.pending or outcome.unkept:
+        for identity, reason in sorted(outcome.unkept.items()):
+            sys.stderr.write(f"error: the run of variant {identity} was not kept: {reason}\n")
+        if outcome.pending:
+            sys.stderr.write(
+                f"error: {outcome.pending} variant(s) have no result yet; rerun to run them\n"
+            )
+        return EXIT_INCOMPLETE
     return 0

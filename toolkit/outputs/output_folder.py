@@ -36,15 +36,23 @@ class OutputFolder:
         force: Whether an earlier output of ours may be replaced.
         names: The files the output will have, checked before anything is written.
         what: What the output is, for the marker and messages (``"run"``).
+        own: Sub-folders the caller manages by rules of its own (a sweep's ``.sweep`` and
+            ``runs``): real folders of those names are not the user's files.
     """
 
     def __init__(
-        self, folder: str | Path, force: bool = False, names: Iterable[str] = (), what: str = "run"
+        self,
+        folder: str | Path,
+        force: bool = False,
+        names: Iterable[str] = (),
+        what: str = "run",
+        own: Iterable[str] = (),
     ) -> None:
         self.folder = Path(folder).resolve()
         self.force = force
         self.names = tuple(names)
         self.what = what
+        self.own = tuple(own)
         self.committed = False
         self._created: list[Path] = []
         self._staging: Path | None = None
@@ -64,8 +72,8 @@ class OutputFolder:
         self._created = _make_folders(self.folder)
         try:
             with _locked(self.folder):
-                recover(self.folder)
-                check_folder(self.folder, self.force, self.names)
+                recover(self.folder, self.own)
+                check_folder(self.folder, self.force, self.names, own=self.own)
                 self._staging = _staging_name(self.folder)  # known before it exists
                 self._fd = _writable_staging(self._staging)
         except BaseException:
@@ -98,7 +106,7 @@ class OutputFolder:
                 raise OutputError(f"{staging / name}: an output must be a plain file", staging)
         new = {name: _owned(staging / name) for name in names}
         with _locked(self.folder):
-            state = check_folder(self.folder, self.force, names, concurrent=True)
+            state = check_folder(self.folder, self.force, names, concurrent=True, own=self.own)
             write_bytes_atomic(staging / MARKER, _marker_bytes(new, self.what))  # the intent
             try:
                 _apply(staging, self.folder, state.files)

@@ -56,15 +56,35 @@ def _is_staging(folder: Path, name: str) -> bool:
     return (tag is not None and stat.S_ISREG(tag.st_mode)) or not os.listdir(path)
 
 
-def inspect_folder(folder: Path) -> FolderState:
-    """Read what ``folder`` holds (nothing is changed)."""
+def _is_own_folder(folder: Path, name: str, own: Iterable[str]) -> bool:
+    """Whether ``folder/name`` is a sub-folder its caller manages (a real folder, no link)."""
+    if name not in own:
+        return False
+    info = _lstat(folder / name)
+    return info is not None and stat.S_ISDIR(info.st_mode)
+
+
+def inspect_folder(folder: Path, own: Iterable[str] = ()) -> FolderState:
+    """Read what ``folder`` holds (nothing is changed).
+
+    Args:
+        folder: The folder.
+        own: Names of sub-folders the caller manages by rules of its own (a sweep's
+            ``.sweep`` and ``runs``): when they are real folders (not links) they are
+            neither the user's files nor make the folder foreign.
+    """
+    own = tuple(own)
     info = _lstat(folder)
     if info is None:
         return FolderState("missing", {}, ())
     if not stat.S_ISDIR(info.st_mode):
         return FolderState("foreign", {}, (), "it is not a folder")
     entries = os.listdir(folder)
-    others = sorted(e for e in entries if e != MARKER and not _is_staging(folder, e))
+    others = sorted(
+        e
+        for e in entries
+        if e != MARKER and not _is_staging(folder, e) and not _is_own_folder(folder, e, own)
+    )
     if MARKER not in entries:
         if others:
             return FolderState(
@@ -85,7 +105,11 @@ def _shown(names: Iterable[str], most: int = 3) -> str:
 
 
 def check_folder(
-    folder: Path, force: bool, names: Iterable[str] = (), concurrent: bool = False
+    folder: Path,
+    force: bool,
+    names: Iterable[str] = (),
+    concurrent: bool = False,
+    own: Iterable[str] = (),
 ) -> FolderState:
     """The state of ``folder``, or :class:`OutputError` if outputs ``names`` may not go there.
 
@@ -94,12 +118,13 @@ def check_folder(
         force: Whether an earlier output of ours may be replaced.
         names: The files about to be written.
         concurrent: The check at commit time (another run may have committed meanwhile).
+        own: Sub-folders the caller manages (see :func:`inspect_folder`).
 
     Raises:
         OutputError: A folder that is not ours and not empty; ours without ``force``; a
             file of ours changed since we wrote it; a user's file where an output goes.
     """
-    state = inspect_folder(folder)
+    state = inspect_folder(folder, own)
     if state.kind in ("missing", "empty"):
         return state
     if state.kind == "foreign":

@@ -9,6 +9,7 @@ import logging
 import os
 import secrets
 import stat
+from collections.abc import Iterable
 from pathlib import Path
 
 from toolkit.errors import OutputError
@@ -133,18 +134,19 @@ def _apply(staging: Path, folder: Path, old: dict[str, OwnedFile]) -> None:
     _discard_staging(staging)
 
 
-def recover(folder: Path) -> None:
+def recover(folder: Path, own: Iterable[str] = ()) -> None:
     """Finish or remove the stale staging folders of killed runs in ``folder``.
 
     Call with ``folder``'s lock held. A stale staging folder with its intent written is
-    committed (the run was killed mid-commit); one without is removed.
+    committed (the run was killed mid-commit); one without is removed. ``own``: sub-folders
+    the caller manages (see :func:`~toolkit.outputs.ownership.inspect_folder`).
     """
     for entry in sorted(os.listdir(folder)):
         staging = folder / entry
         if not _is_staging(folder, entry) or not _is_stale(staging):
             continue
         if (staging / MARKER).is_file():
-            state = inspect_folder(folder)
+            state = inspect_folder(folder, own)
             logger.info("completing the commit of a killed run in %s", folder)
             _apply(staging, folder, state.files if state.kind == "ours" else {})
         else:

@@ -64,6 +64,21 @@ def estimate(scenario: Scenario) -> StepEstimate:
     return StepEstimate(steps, steps * SECONDS_PER_STEP, scenario.sim["integrator"] == "adaptive")
 
 
+def check_cap(max_steps: int | None = None) -> int:
+    """The step cap in force: ``max_steps``, checked, or :data:`DEFAULT_MAX_STEPS`.
+
+    Raises:
+        InputError: ``max_steps`` is not a whole number in [1, MAX_STEPS].
+    """
+    if max_steps is not None and (
+        isinstance(max_steps, bool) or not isinstance(max_steps, int) or not 1 <= max_steps
+    ):
+        raise InputError(f"--max-steps must be a whole number >= 1, got {max_steps!r}")
+    if max_steps is not None and max_steps > MAX_STEPS:
+        raise InputError(f"--max-steps must be at most {MAX_STEPS} (the simulator's limit)")
+    return DEFAULT_MAX_STEPS if max_steps is None else max_steps
+
+
 def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimate:
     """The estimate of a run, refused when it exceeds the cap.
 
@@ -75,13 +90,7 @@ def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimat
         InputError: ``max_steps`` is not a whole number in [1, MAX_STEPS].
         StepLimitError: The run would take more steps than the cap.
     """
-    if max_steps is not None and (
-        isinstance(max_steps, bool) or not isinstance(max_steps, int) or not 1 <= max_steps
-    ):
-        raise InputError(f"--max-steps must be a whole number >= 1, got {max_steps!r}")
-    if max_steps is not None and max_steps > MAX_STEPS:
-        raise InputError(f"--max-steps must be at most {MAX_STEPS} (the simulator's limit)")
-    cap = DEFAULT_MAX_STEPS if max_steps is None else max_steps
+    cap = check_cap(max_steps)
     found = estimate(scenario)
     if found.steps > cap:
         where = (
@@ -102,4 +111,11 @@ def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimat
     return found
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "SECONDS_PER_STEP", "StepEstimate", "check_steps", "estimate"]
+__all__ = [
+    "DEFAULT_MAX_STEPS",
+    "SECONDS_PER_STEP",
+    "StepEstimate",
+    "check_cap",
+    "check_steps",
+    "estimate",
+]

@@ -110,7 +110,6 @@ def run_gain_sweeps(out: Path, workers: int, client: Any = None) -> list[str]:
     from concurrent.futures import ThreadPoolExecutor
 
     from toolkit.studies.engine import open_client, run_sweep
-    from toolkit.studies.figures import write_figures
     from toolkit.studies.spec import load_sweep
 
     names = gain_sweeps()
@@ -128,11 +127,9 @@ def run_gain_sweeps(out: Path, workers: int, client: Any = None) -> list[str]:
 
     if client is None:
         with open_client(None, workers) as own:
-            outcomes = sweep_all(own)
+            sweep_all(own)
     else:
-        outcomes = sweep_all(client)
-    for outcome in outcomes:
-        write_figures(outcome.folder, outcome.spec, outcome.table)
+        sweep_all(client)
     return names
 
 

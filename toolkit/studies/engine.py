@@ -9,12 +9,12 @@ and reported, and a task Dask gives up on becomes a row with status ``lost``.
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import os
-import shutil
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager, nullcontext
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,10 +23,14 @@ import dask
 import pyarrow as pa
 from distributed import Client, LocalCluster, as_completed
 
+from toolkit.errors import OutputError
 from toolkit.scenarios.schema import Scenario
+from toolkit.studies.estimate import SweepEstimate, check_total, estimate_sweep
 from toolkit.studies.evaluate import run_variant
+from toolkit.studies.figures import figure_files
+from toolkit.studies.folder import SweepFolder
 from toolkit.studies.spec import SweepError, SweepSpec
-from toolkit.studies.table import STATE_FOLDER, Journal, make_rows, to_arrow, write_table
+from toolkit.studies.table import CSV, PARQUET, PENDING, make_rows, table_bytes, to_arrow
 from toolkit.studies.variants import Variant, resolve
 
 _LOG = logging.getLogger(__name__)
@@ -66,6 +70,10 @@ class SweepOutcome:
         lost: Identity → why Dask gave up on it.
         elapsed_s: Wall time of the call [s].
         workers: Workers the cluster had when the sweep started.
+        unkept: Identity → why its run files could not be kept in ``runs/`` (its result
+            is in the table all the same).
+        figures: The figures written with the table.
+        estimate: What the sweep was estimated to cost before it ran.
     """
 
     spec: SweepSpec
@@ -78,6 +86,14 @@ class SweepOutcome:
     lost: dict[str, str] = field(default_factory=dict)
     elapsed_s: float = 0.0
     workers: int = 0
+    unkept: dict[str, str] = field(default_factory=dict)
+    figures: tuple[Path, ...] = ()
+    estimate: SweepEstimate | None = None
+
+    @property
+    def pending(self) -> int:
+        """Variants left without a result (an interrupted sweep; rerun it to go on)."""
+        return self.status_counts().get(PENDING, 0)
 
     def status_counts(self) -> dict[str, int]:
         """Rows per status."""
@@ -95,22 +111,6 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def check_folder(folder: Path) -> Path:
-    """The resolved sweep folder; refused when it holds files that are not a sweep's.
-
-    Raises:
-        SweepError: ``folder`` is a file, or a non-empty folder without ``.sweep/``.
-    """
-    folder = Path(folder).resolve()
-    if folder.exists() and not folder.is_dir():
-        raise SweepError(f"output folder {folder} exists and is not a folder")
-    if folder.is_dir() and any(folder.iterdir()) and not (folder / STATE_FOLDER).is_dir():
-        raise SweepError(
-            f"output folder {folder} holds files that are not a sweep's; choose another --out"
-        )
-    return folder
-
-
 @contextmanager
 def open_client(scheduler: str | None, workers: int | None) -> Iterator[Client]:
     """A Dask client: on a new ``LocalCluster`` of ``workers`` processes, or on ``scheduler``.
@@ -124,6 +124,7 @@ def open_client(scheduler: str | None, workers: int | None) -> Iterator[Client]:
             raise SweepError(
                 "--workers sizes the embedded cluster; with --scheduler, start workers"
             )
+        probe_scheduler(scheduler, CONNECT_TIMEOUT)
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as error:
@@ -160,19 +161,49 @@ def open_client(scheduler: str | None, workers: int | None) -> Iterator[Client]:
             cluster.close()
 
 
+async def _identity(address: str, timeout: float) -> Any:
+    """Ask whatever listens at ``address`` who it is, as a Dask client would."""
+    from distributed.comm import connect
+
+    comm = await connect(address, timeout=timeout)
+    try:
+        await comm.write({"op": "identity", "reply": True})
+        return await comm.read()
+    finally:
+        await comm.close()
+
+
+def probe_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Check that a Dask scheduler answers at ``address`` within ``timeout`` [s] in all.
+
+    A server that accepts the connection and never speaks Dask's protocol (an HTTP
+    server) would hold a client past its own connect timeout; this probe is bounded as a
+    whole.
+
+    Raises:
+        SweepError: Nothing answers, something else answers, or nothing in time.
+    """
+    try:
+        reply = asyncio.run(asyncio.wait_for(_identity(address, timeout), timeout))
+    except TimeoutError:
+        raise SweepError(
+            f"the Dask scheduler at {address} did not answer within {timeout:.0f} s "
+            "(is it a Dask scheduler?)"
+        ) from None
+    except (OSError, ValueError, TypeError, EOFError) as error:
+        raise SweepError(f"cannot reach the Dask scheduler at {address} ({error})") from None
+    except Exception as error:  # the comm layer's own errors (CommClosedError, …)
+        raise SweepError(
+            f"{address} did not answer as a Dask scheduler ({type(error).__name__}: {error})"
+        ) from None
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        raise SweepError(f"{address} answered, but not as a Dask scheduler")
+
+
 def _retry_counts(keys: list[str], dask_scheduler: Any = None) -> dict[str, int]:
     """On the scheduler: how many times each task was on a worker that died."""
     tasks = dask_scheduler.tasks
     return {key: int(tasks[key].suspicious) for key in keys if key in tasks}
-
-
-def _move_run(folder: Path, staged: str, identity: str) -> None:
-    """Move a variant's staged run into ``folder/runs/IDENTITY``, replacing an older one."""
-    target = folder / "runs" / identity
-    target.parent.mkdir(parents=True, exist_ok=True)
-    if target.exists():
-        shutil.rmtree(target)
-    Path(staged).rename(target)
 
 
 def _gather(
@@ -217,44 +248,145 @@ def run_sweep(
     keep_runs: bool = False,
     progress: Callable[[Progress], None] | None = None,
     client: Client | None = None,
+    *,
+    max_steps: int | None = None,
+    max_total_steps: int | None = None,
+    planned: Callable[[SweepEstimate], None] | None = None,
 ) -> SweepOutcome:
-    """Run every variant of ``spec`` not yet in ``out``'s journal and write the table.
+    """Run every variant of ``spec`` not yet in ``out``'s journal; write its table and figures.
+
+    The folder is held by the rules of :mod:`toolkit.studies.folder` (checked before any
+    cluster starts, one sweep at a time, nothing of a user's touched); the table and the
+    figures are written in one commit at the end, also when the sweep is interrupted
+    (unfinished variants are ``pending``).
 
     Args:
         spec: The sweep.
-        out: Its folder: ``results.parquet``, ``results.csv``, ``.sweep/`` (the journal),
-            and ``runs/IDENTITY/`` with ``keep_runs``.
+        out: Its folder: ``results.parquet``, ``results.csv``, the figures, ``.sweep/``
+            (the journal), and ``runs/IDENTITY/`` with ``keep_runs``.
         scheduler: A Dask scheduler's address (``tcp://HOST:8786``); ``None`` starts a
             ``LocalCluster`` for the sweep.
         workers: Worker processes of the embedded cluster (default: one per core).
         keep_runs: Keep each variant's run files (those of ``run``) in ``runs/``.
         progress: Called after each finished variant.
         client: A Dask client to use as it is (``scheduler`` and ``workers`` are then unused).
+        max_steps: The step cap of one variant (``run --max-steps``; default that of
+            ``run``): a variant above it is an ``invalid`` row, as ``run`` would refuse it.
+        max_total_steps: The cap on the steps of all variants to run (default
+            :data:`~toolkit.studies.estimate.DEFAULT_MAX_TOTAL_STEPS`).
+        planned: Called with the estimate before anything runs.
 
     Returns:
         The outcome; its table has one row per variant, whatever happened to it.
 
     Raises:
-        SweepError: A folder that is not a sweep's, or a cluster that cannot be used.
+        SweepError: The sweep would exceed ``max_total_steps``, or a cluster that cannot
+            be used.
+        OutputError: A folder the sweep may not write into (nothing is created then).
     """
     start = time.perf_counter()
-    folder = check_folder(out)
-    variants = resolve(spec)
-    journal = Journal(folder)
-    records = journal.records()
+    folder = SweepFolder(out)
+    folder.check()
+    variants = resolve(spec, max_steps)
+    todo = _todo(variants, folder.journal.records())
+    if keep_runs:
+        folder.check(kept=todo)
+    workers_hint = workers if client is None and scheduler is None else None
+    plan = estimate_sweep(variants, todo, workers_hint or default_workers())
+    check_total(plan, max_total_steps)
+    if planned is not None:
+        planned(plan)
+    retried: dict[str, int] = {}
+    lost: dict[str, str] = {}
+    unkept: dict[str, str] = {}
+    ran, cluster_workers, skipped = 0, 0, 0
+    with ExitStack() as stack:
+        active = client
+        if todo and active is None:
+            active = stack.enter_context(open_client(scheduler, workers))
+        stack.enter_context(folder.open(kept=todo if keep_runs else ()))
+        journal = folder.journal
+        records = journal.records()
+        todo = _todo(variants, records)  # under the lock: the journal as it is now
+        runnable = {v.identity for v in variants if v.scenario is not None}
+        skipped = len(runnable) - len(todo)
+        finished = {
+            v.identity: records[v.identity]["status"] for v in variants if v.identity in records
+        }
+        report = _reporter(variants, finished, skipped, start, progress)
+        figures: tuple[Path, ...] = ()
+        try:
+            report()
+            if todo and active is not None:
+                staging = stack.enter_context(folder.staging()) if keep_runs else None
+                cluster_workers = len(active.scheduler_info()["workers"])
+                for identity, record in _gather(active, todo, staging):
+                    if isinstance(record, str):
+                        lost[identity] = record
+                        _LOG.warning("variant %s lost: %s", identity, record)
+                        continue
+                    if isinstance(record, int):
+                        retried[identity] = record
+                        continue
+                    if record.get("folder"):
+                        try:
+                            record["folder"] = folder.keep_run(Path(record["folder"]), identity)
+                        except OutputError as error:
+                            unkept[identity] = str(error)
+                            record["folder"] = None
+                    journal.append(record)
+                    finished[identity] = record["status"]
+                    ran += 1
+                    report()
+            if retried:
+                _LOG.warning(
+                    "%d task(s) rescheduled after a worker died: %s",
+                    len(retried),
+                    ", ".join(f"{i} ({n}×)" for i, n in sorted(retried.items())),
+                )
+        finally:
+            table = to_arrow(
+                make_rows(variants, journal.records(), lost), [axis.key for axis in spec.axes]
+            )
+            files = dict(zip((PARQUET, CSV), table_bytes(table), strict=True))
+            drawn = figure_files(spec, table)
+            figures = tuple(folder.path / name for name in sorted(drawn))
+            folder.commit(files | drawn)
+    return SweepOutcome(
+        spec,
+        tuple(variants),
+        table,
+        folder.path,
+        ran,
+        skipped,
+        retried,
+        lost,
+        time.perf_counter() - start,
+        cluster_workers,
+        unkept,
+        figures,
+        plan,
+    )
+
+
+def _todo(variants: list[Variant], records: dict[str, dict[str, Any]]) -> dict[str, Scenario]:
+    """The runnable variants without a record, by identity, in sweep order."""
     todo: dict[str, Scenario] = {}
     for variant in variants:
         if variant.scenario is not None and variant.identity not in records:
             todo.setdefault(variant.identity, variant.scenario)
-    runnable = {v.identity for v in variants if v.scenario is not None}
-    skipped = len(runnable) - len(todo)
-    (folder / STATE_FOLDER).mkdir(parents=True, exist_ok=True)
-    retried: dict[str, int] = {}
-    lost: dict[str, str] = {}
+    return todo
+
+
+def _reporter(
+    variants: list[Variant],
+    finished: dict[str, str],
+    skipped: int,
+    start: float,
+    progress: Callable[[Progress], None] | None,
+) -> Callable[[], None]:
+    """A function that reports where the sweep stands (``finished`` is read when called)."""
     total = len(variants)
-    finished = {
-        v.identity: records[v.identity]["status"] for v in variants if v.identity in records
-    }
     invalid = sum(v.scenario is None for v in variants)
 
     def report() -> None:
@@ -269,52 +401,4 @@ def run_sweep(
         eta = elapsed / ran_now * remaining if ran_now > 0 else None
         progress(Progress(total, done, failed, remaining, elapsed, eta))
 
-    ran, cluster_workers = 0, 0
-    try:
-        report()
-        if todo:
-            staging = folder / STATE_FOLDER / "staging"
-            if keep_runs:
-                staging.mkdir(parents=True, exist_ok=True)
-            clients = nullcontext(client) if client is not None else open_client(scheduler, workers)
-            with clients as active:
-                cluster_workers = len(active.scheduler_info()["workers"])
-                for identity, record in _gather(active, todo, staging if keep_runs else None):
-                    if isinstance(record, str):
-                        lost[identity] = record
-                        _LOG.warning("variant %s lost: %s", identity, record)
-                        continue
-                    if isinstance(record, int):
-                        retried[identity] = record
-                        continue
-                    if record.get("folder"):
-                        _move_run(folder, record["folder"], identity)
-                        record["folder"] = f"runs/{identity}"
-                    journal.append(record)
-                    finished[identity] = record["status"]
-                    ran += 1
-                    report()
-            if retried:
-                _LOG.warning(
-                    "%d task(s) rescheduled after a worker died: %s",
-                    len(retried),
-                    ", ".join(f"{i} ({n}×)" for i, n in sorted(retried.items())),
-                )
-    finally:
-        table = to_arrow(
-            make_rows(variants, journal.records(), lost), [axis.key for axis in spec.axes]
-        )
-        write_table(folder, table)
-        shutil.rmtree(folder / STATE_FOLDER / "staging", ignore_errors=True)
-    return SweepOutcome(
-        spec,
-        tuple(variants),
-        table,
-        folder,
-        ran,
-        skipped,
-        retried,
-        lost,
-        time.perf_counter() - start,
-        cluster_workers,
-    )
+    return report

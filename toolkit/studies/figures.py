@@ -7,6 +7,7 @@ figures never hand a name to matplotlib's TeX parser.
 from __future__ import annotations
 
 import io
+import json
 import logging
 import re
 from pathlib import Path
@@ -68,8 +69,15 @@ def _positions(axis: Axis, values: list[Any]) -> tuple[np.ndarray, list[str] | N
     """The x positions of the rows, and tick labels when the axis is not numeric."""
     if axis.numeric:
         return np.array([float(v) for v in values]), None
-    labels = [str(v) for v in axis.values]
-    return np.array([labels.index(str(v)) for v in values], dtype=float), labels
+    labels = [_label(v) for v in axis.values]
+    return np.array([labels.index(_label(v)) for v in values], dtype=float), labels
+
+
+def _label(value: Any) -> str:
+    """An axis value as its tick label: text as it is, lists and tables as the table's JSON."""
+    if isinstance(value, str):
+        return value
+    return json.dumps(value, separators=(",", ":"))
 
 
 def axis_figure(spec: SweepSpec, table: pa.Table, axis: Axis, metric: str) -> bytes:
@@ -150,12 +158,12 @@ def heatmap_figure(spec: SweepSpec, table: pa.Table, metric: str) -> bytes:
             )
     plot.set_xticks(
         range(columns),
-        [f"{v:.3g}" if second.numeric else str(v) for v in second.values],
+        [f"{v:.3g}" if second.numeric else _label(v) for v in second.values],
         parse_math=False,
     )
     plot.set_yticks(
         range(rows),
-        [f"{v:.3g}" if first.numeric else str(v) for v in first.values],
+        [f"{v:.3g}" if first.numeric else _label(v) for v in first.values],
         parse_math=False,
     )
     plot.set_xlabel(second.key, parse_math=False)
@@ -167,8 +175,8 @@ def heatmap_figure(spec: SweepSpec, table: pa.Table, metric: str) -> bytes:
     return _png(figure)
 
 
-def write_figures(folder: Path, spec: SweepSpec, table: pa.Table) -> list[Path]:
-    """Write the sweep's figures into ``folder``; return their paths.
+def figure_files(spec: SweepSpec, table: pa.Table) -> dict[str, bytes]:
+    """The sweep's figures as PNG bytes by file name (drawn, not written).
 
     One ``METRIC_vs_KEY.png`` per axis, and ``METRIC_heatmap.png`` for a grid of two axes.
     A metric the table lacks or that is not numeric is logged and drawn nowhere.
@@ -176,21 +184,26 @@ def write_figures(folder: Path, spec: SweepSpec, table: pa.Table) -> list[Path]:
     metric = spec.metric
     if metric not in table.column_names:
         _LOG.warning("no figure: the table has no column %r (no variant measured it)", metric)
-        return []
+        return {}
     if _numbers(table.column(metric).to_pylist()) is None:
         _LOG.warning("no figure: metric %r is not numeric", metric)
-        return []
-    written = [
-        write_bytes_atomic(
-            Path(folder) / f"{slug(metric)}_vs_{slug(axis.key)}.png",
-            axis_figure(spec, table, axis, metric),
-        )
+        return {}
+    files = {
+        f"{slug(metric)}_vs_{slug(axis.key)}.png": axis_figure(spec, table, axis, metric)
         for axis in spec.axes
-    ]
+    }
     if spec.combine == "grid" and len(spec.axes) == 2:
-        written.append(
-            write_bytes_atomic(
-                Path(folder) / f"{slug(metric)}_heatmap.png", heatmap_figure(spec, table, metric)
-            )
-        )
-    return written
+        files[f"{slug(metric)}_heatmap.png"] = heatmap_figure(spec, table, metric)
+    return files
+
+
+def write_figures(folder: Path, spec: SweepSpec, table: pa.Table) -> list[Path]:
+    """Write :func:`figure_files` into a folder of the caller's; return their paths.
+
+    A sweep's own folder gets its figures from :func:`~toolkit.studies.engine.run_sweep`,
+    in the same commit as its table; this is for figures of a table read back elsewhere.
+    """
+    return [
+        write_bytes_atomic(Path(folder) / name, data)
+        for name, data in figure_files(spec, table).items()
+    ]

@@ -20,9 +20,9 @@ Every error names the key and says what would be valid, as for scenario files.
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from toolkit.errors import InputError
-from toolkit.io_utils import read_input_text
+from toolkit.io_utils import parse_toml, read_input_text
 from toolkit.scenarios.registry import shipped_names
 from toolkit.scenarios.schema import ScenarioError, parse_mapping
 
@@ -122,7 +122,10 @@ def split_key(key: Any, where: str) -> tuple[PathStep, ...]:
         raise SweepError(
             f"{where} must be a dotted scenario key such as 'control.k_o', got {key!r}"
         )
-    return tuple(int(part) if part.isdigit() else part for part in key.split("."))
+    # ASCII digits only: "²" is a (missing) table key, not an index; "02" is index 2.
+    return tuple(
+        int(part) if part.isascii() and part.isdigit() else part for part in key.split(".")
+    )
 
 
 def check_path(base: dict[str, Any], path: tuple[PathStep, ...], key: str, where: str) -> None:
@@ -158,6 +161,88 @@ def check_path(base: dict[str, Any], path: tuple[PathStep, ...], key: str, where
             raise SweepError(f"{where} '{key}': {at} is a value ({node!r}), not a table or list")
 
 
+def _check_distinct(keys: list[tuple[str, tuple[PathStep, ...]]]) -> None:
+    """Refuse two keys (axes or ``[set]``) that name the same entry or one inside the other.
+
+    ``arm.q0_deg.2`` and ``arm.q0_deg.02`` name one entry; ``obstacles.0.center`` holds
+    ``obstacles.0.center.1``: either pair would let one key overwrite what the other set,
+    and the table would show values no variant ran.
+
+    Raises:
+        SweepError: Naming both keys.
+    """
+    for i, (first, first_path) in enumerate(keys):
+        for second, second_path in keys[i + 1 :]:
+            shorter = min(len(first_path), len(second_path))
+            if first_path[:shorter] != second_path[:shorter]:
+                continue
+            if len(first_path) == len(second_path):
+                what = (
+                    f"key '{first}' is set more than once"
+                    if first == second
+                    else f"keys '{first}' and '{second}' name one entry"
+                )
+                raise SweepError(f"{what} (axes and [set]); give each entry once")
+            outer, inner = (first, second)
+            if len(first_path) > len(second_path):
+                outer, inner = inner, outer
+            raise SweepError(
+                f"key '{inner}' lies inside key '{outer}' (axes and [set]); "
+                "set the whole entry or its parts, not both"
+            )
+
+
+def _check_known(
+    base: dict[str, Any], path: tuple[PathStep, ...], key: str, where: str, value: Any
+) -> None:
+    """Refuse a key the scenario files do not have (a typo such as ``control.k_0``).
+
+    :func:`check_path` lets the last step name a table key the base leaves out (its
+    default applies); here the key is set in a copy of the base to ``value`` and the
+    scenario schema is asked: an unknown key is the sweep's error, not every variant's.
+
+    Raises:
+        SweepError: The schema does not know the key (its message lists the valid ones).
+    """
+    node: Any = base
+    for step in path[:-1]:
+        node = node[step]
+    if not isinstance(node, dict) or path[-1] in node:
+        return
+    data = copy.deepcopy(base)
+    set_path(data, path, value)
+    try:
+        parse_mapping(data, "<probe>")
+    except ScenarioError as error:
+        text = str(error)
+        if f"unknown key '{path[-1]}'" in text:
+            raise SweepError(f"{where} '{key}': {text.removeprefix('<probe>: ')}") from None
+
+
+def set_path(data: dict[str, Any], path: tuple[PathStep, ...], value: Any) -> None:
+    """Set ``data[path[0]][path[1]]… = value`` in place (the path was checked)."""
+    node: Any = data
+    for step in path[:-1]:
+        node = node[step]
+    node[path[-1]] = copy.deepcopy(value)
+
+
+def _finite(value: Any, where: str) -> None:
+    """Refuse NaN and infinities anywhere in a value (they have no JSON, no identity).
+
+    Raises:
+        SweepError: Naming where the value sits.
+    """
+    if isinstance(value, float) and not math.isfinite(value):
+        raise SweepError(f"{where} is {value!r}; values must be finite numbers")
+    if isinstance(value, list):
+        for index, item in enumerate(value):
+            _finite(item, f"{where}[{index}]")
+    elif isinstance(value, dict):
+        for name, item in value.items():
+            _finite(item, f"{where}.{name}")
+
+
 def _count(value: Any, where: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_VALUES:
         raise SweepError(f"{where} must be a whole number in [1, {MAX_VALUES}], got {value!r}")
@@ -186,6 +271,8 @@ def _axis_values(entry: dict[str, Any], where: str) -> tuple[tuple[Any, ...], st
     if kind == "values":
         if not isinstance(value, list) or not value or len(value) > MAX_VALUES:
             raise SweepError(f"{at} must be a non-empty list (at most {MAX_VALUES}), got {value!r}")
+        for index, item in enumerate(value):
+            _finite(item, f"{at}[{index}]")
         return tuple(value), "values"
     if kind in ("logspace", "linspace"):
         start, stop, count = _span(value, at)
@@ -257,8 +344,8 @@ def _read_base(reference: Any, folder: Path | None) -> tuple[dict[str, Any], str
             )
         text, source = entry.read_text(encoding="utf-8"), f"{reference}.toml"
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
+        data = parse_toml(text)
+    except ValueError as error:
         raise SweepError(f"scenario {source}: not valid TOML ({error})") from None
     parse_mapping(data, source)  # the base itself must be a valid scenario
     return data, source
@@ -278,8 +365,8 @@ def parse_sweep(text: str, source: str = "<string>", folder: Path | None = None)
         ScenarioError: The base scenario is not valid.
     """
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
+        data = parse_toml(text)
+    except ValueError as error:
         raise SweepError(f"{source}: not valid TOML ({error})") from None
     try:
         return _parse(data, source, folder)
@@ -308,6 +395,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> SweepSpec:
         raise SweepError("[set] must be a table of scenario keys and values")
     overrides = []
     for key, value in _flatten(fixed):
+        _finite(value, f"[set] '{key}'")
         path = split_key(key, "[set] key")
         check_path(base, path, key, "[set] key")
         overrides.append((key, path, value))
@@ -330,10 +418,11 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> SweepSpec:
         check_path(base, path, entry["key"], f"{where}.key")
         values, scale = _axis_values(entry, where)
         axes.append(Axis(entry["key"], path, values, scale))
-    keys = [axis.key for axis in axes] + [key for key, _, _ in overrides]
-    repeated = sorted({key for key in keys if keys.count(key) > 1})
-    if repeated:
-        raise SweepError(f"key '{repeated[0]}' is set more than once (axes and [set])")
+    _check_distinct([(a.key, a.path) for a in axes] + [(k, p) for k, p, _ in overrides])
+    for axis_index, axis in enumerate(axes):
+        _check_known(base, axis.path, axis.key, f"axis[{axis_index}].key", axis.values[0])
+    for key, path, value in overrides:
+        _check_known(base, path, key, "[set] key", value)
     lengths = [len(axis.values) for axis in axes]
     if combine == "zip" and len(set(lengths)) > 1:
         raise SweepError(

@@ -14,8 +14,10 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
+from toolkit.errors import StepLimitError
+from toolkit.scenarios.budget import check_cap, check_steps
 from toolkit.scenarios.schema import Scenario, ScenarioError, parse_mapping
-from toolkit.studies.spec import PathStep, SweepSpec
+from toolkit.studies.spec import SweepSpec, set_path
 
 #: Hex digits of the sha-256 kept as a variant's identity.
 HASH_LENGTH = 16
@@ -56,33 +58,32 @@ def scenario_hash(scenario: Scenario) -> str:
     return _digest(content)
 
 
-def set_key(data: dict[str, Any], path: tuple[PathStep, ...], value: Any) -> None:
-    """Set ``data[path[0]][path[1]]… = value`` in place (the path was checked by the spec)."""
-    node: Any = data
-    for step in path[:-1]:
-        node = node[step]
-    node[path[-1]] = copy.deepcopy(value)
+def resolve(spec: SweepSpec, max_steps: int | None = None) -> list[Variant]:
+    """Every variant of ``spec``, in order, each checked as ``run`` checks a scenario.
 
+    A variant the schema refuses (a value out of its domain, a wrong type) or whose run
+    would exceed the step cap that ``run`` applies (``max_steps``, default
+    :data:`~toolkit.scenarios.budget.DEFAULT_MAX_STEPS`) is kept, with its error, to
+    become a row of the table.
 
-def resolve(spec: SweepSpec) -> list[Variant]:
-    """Every variant of ``spec``, in order, each checked by the scenario schema.
-
-    A variant the schema refuses (a value out of its domain, a wrong type) is kept, with
-    its error, to become a row of the table.
+    Raises:
+        InputError: ``max_steps`` is not a whole number in the simulator's range.
     """
+    check_cap(max_steps)
     base = copy.deepcopy(spec.base)
     for _, path, value in spec.overrides:
-        set_key(base, path, value)
+        set_path(base, path, value)
     variants = []
     for index, values in enumerate(spec.combinations()):
         data = copy.deepcopy(base)
         parameters = {}
         for axis, value in zip(spec.axes, values, strict=True):
-            set_key(data, axis.path, value)
+            set_path(data, axis.path, value)
             parameters[axis.key] = value
         try:
             scenario = parse_mapping(data, spec.scenario_source)
-        except ScenarioError as error:
+            check_steps(scenario, max_steps)
+        except (ScenarioError, StepLimitError) as error:
             variants.append(
                 Variant(index, _digest({"invalid": data}), parameters, None, str(error))
             )
