@@ -159,7 +159,7 @@ def test_signed_distances_equal_the_full_distances(name: str) -> None:
 
 
 def test_the_shared_identity_takes_the_path_of_a_plain_identity() -> None:
-    from toolkit.solver.priority import identity
+    from toolkit.linalg import identity
 
     rng = np.random.default_rng(8)
     n = 5

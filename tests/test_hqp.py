@@ -185,7 +185,7 @@ def test_bad_levels_and_backends_raise():
 
 def _with_shared_identity(levels: list[HQPLevel]) -> list[HQPLevel]:
     """The same levels, each A = I replaced by the solver's shared read-only identity."""
-    from toolkit.solver.priority import identity
+    from toolkit.linalg import identity
 
     out = []
     for level in levels:
@@ -199,7 +199,7 @@ def _with_shared_identity(levels: list[HQPLevel]) -> list[HQPLevel]:
 def test_an_identity_level_in_closed_form_equals_the_general_path():
     """A = I recognised by identity (A Z = Z, no SVD) gives the SVD path's x and slacks,
     with and without binding inequalities, first or after other levels."""
-    from toolkit.solver.priority import identity
+    from toolkit.linalg import identity
 
     rng = np.random.default_rng(11)
     solver = HierarchicalQP()

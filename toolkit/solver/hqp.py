@@ -21,7 +21,7 @@ With equality rows only this is exactly the recursive null-space solution of
 :class:`~toolkit.solver.priority.PrioritySolver` (eq. 4.17 for two levels), so the two agree
 to rounding. After the last level, whatever freedom is left goes to the smallest ‖x‖.
 
-A level whose A is the solver's shared identity (:func:`~toolkit.solver.priority.identity`,
+A level whose A is the solver's shared identity (:func:`~toolkit.linalg.identity`,
 a posture or potential task, J₂ = I) needs no SVD: A Z = Z has orthonormal columns, so its
 step is Z Zᵀ(b − x) and it leaves nothing free. Every level's inequality rows are stacked
 once per solve, so a level's feasibility test is one product over its own rows and those it
@@ -44,7 +44,7 @@ import numpy.typing as npt
 from scipy.linalg.lapack import dgesdd as _dgesdd
 
 from toolkit.errors import InputError
-from toolkit.solver.priority import identity
+from toolkit.linalg import identity
 from toolkit.solver.qp_backends import QPBackend, QuadraticProgram, backend
 
 #: The smallest positive normal float (np.finfo is slow to ask on every call).

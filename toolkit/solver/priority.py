@@ -31,6 +31,8 @@ from typing import Literal
 
 import numpy as np
 
+from toolkit import linalg
+from toolkit.deprecations import moved_names_getattr
 from toolkit.errors import InputError
 from toolkit.solver.pseudoinverse import Inversion, Inverter, PseudoInverse
 
@@ -113,7 +115,7 @@ class PrioritySolver:
                     f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
                     f"{b.shape} do not fit n = {n}"
                 )
-            known_identity = J is _IDENTITIES.get(n)
+            known_identity = linalg.is_shared_identity(J)
             if not ((known_identity or _finite(J)) and _finite(b)):
                 raise InputError(f"level {index} ('{level.name}'): non-finite Jacobian or target")
             inverter = self.first_inverse if index == 0 else self.inverse
@@ -130,7 +132,7 @@ class PrioritySolver:
                 projected = J if projector is None else J @ projector
                 inversion = inverter(projected)
                 x = x + inversion.inverse @ residual
-                left = identity(n) if projector is None else projector
+                left = linalg.identity(n) if projector is None else projector
                 projector = left - inversion.inverse @ projected
                 orthogonal = orthogonal and inversion.damping == 0.0
             else:
@@ -162,23 +164,6 @@ def _vector(values: object) -> np.ndarray:
     return np.atleast_1d(np.asarray(values, dtype=float))
 
 
-#: Read-only identities by size (the first level's "projector" before any level).
-_IDENTITIES: dict[int, np.ndarray] = {}
-
-
-def identity(n: int) -> np.ndarray:
-    """The read-only n×n identity, made once per n.
-
-    A task whose Jacobian is the identity (:class:`~toolkit.tasks.PotentialTask`) returns
-    this one: the solver recognises it by identity, without checking its entries.
-    """
-    eye = _IDENTITIES.get(n)
-    if eye is None:
-        eye = _IDENTITIES[n] = np.eye(n)
-        eye.setflags(write=False)
-    return eye
-
-
 def _finite(array: np.ndarray) -> bool:
     """Whether every entry is finite (a sum is, unless an entry is not or it overflows)."""
     return math.isfinite(array.sum()) or bool(np.isfinite(array).all())
@@ -189,7 +174,7 @@ def _is_identity(J: np.ndarray) -> bool:
     n = J.shape[0]
     if J.shape != (n, n):
         return False
-    if J is _IDENTITIES.get(n):
+    if linalg.is_shared_identity(J):
         return True
     return np.count_nonzero(J) == n and bool((J.diagonal() == 1.0).all())
 
@@ -221,3 +206,7 @@ def _shrink(projector: np.ndarray, J: np.ndarray) -> np.ndarray:
     """Projector onto null(higher) ∩ null(J): N − (J N)⁺ (J N), exact pseudoinverse."""
     projected = J @ projector
     return projector - PseudoInverse(1e-10)(projected).inverse @ projected
+
+
+#: ``toolkit.solver.priority.identity`` moved to :func:`toolkit.linalg.identity`.
+__getattr__ = moved_names_getattr(__name__)

@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from toolkit.errors import InputError
+from toolkit.linalg import identity
 from toolkit.potentials.base import Potential
-from toolkit.solver.priority import identity
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
