@@ -1,0 +1,90 @@
+"""The keys a scenario file may hold, table by table, and the values some of them may take.
+
+What :mod:`toolkit.scenarios.schema` accepts: an unknown key is an error that lists these.
+See the README ("Scenario files") for what each key means.
+"""
+
+from __future__ import annotations
+
+TOP_KEYS = {
+    "name",
+    "description",
+    "figure",
+    "claim",
+    "expect",
+    "expect_hits",
+    "notes",
+    "arm",
+    "trajectory",
+    "obstacles",
+    "control",
+    "sim",
+    "printed",
+    "rationale",
+    "variant_of",
+}
+#: Keys of ``[printed]`` beside the control keys it overrides.
+PRINTED_EXTRA_KEYS = {"source", "without_obstacles", "expect"}
+#: What a run should show, for the report's verdict.
+EXPECTATIONS = ("track", "avoid", "pass_through", "escape_singularity", "stay_singular")
+ARM_KEYS = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
+TRAJECTORY_KEYS = {"start", "end", "duration", "profile", "time_unit"}
+#: Time units a scenario may name (a label for figures and reports; the numbers are unitless).
+TIME_UNITS = ("s", "min", "h")
+OBSTACLE_KEYS = {
+    "rect": {"shape", "name", "center", "size", "angle_deg", "active"},
+    "circle": {"shape", "name", "center", "radius", "active"},
+    "polygon": {"shape", "name", "vertices", "active"},
+}
+CONTROL_KEYS = {
+    "level",
+    "secondary",
+    "potential",
+    "c1",
+    "c2",
+    "gain",
+    "k_o",
+    "k_j",
+    "k_d",
+    "k_m",
+    "eta",
+    "d0",
+    "solver",
+    "damping_epsilon",
+    "damping_max",
+    # the hierarchical QP (solver = "hqp"), see read_hqp_control
+    "d_s",
+    "d_watch",
+    "gamma",
+    "k1",
+    "k2",
+    "qd_max_deg",
+    "tau_max",
+    "qp",
+    "minimum_norm",
+}
+#: QP libraries the hierarchical QP can use (toolkit.solver.qp_backends).
+QP_BACKENDS = ("quadprog", "daqp", "proxsuite", "osqp")
+SIM_KEYS = {
+    "integrator",
+    "dt",
+    "samples",
+    "method",
+    "rtol",
+    "atol",
+    "max_joint_speed",
+    "stop_on_collision",
+    "dt_as_printed",
+}
+SECONDARY = ("obstacles", "joint_limits", "manipulability")
+
+#: The keys of the hierarchical QP.
+HQP_KEYS = ("d_s", "d_watch", "gamma", "k1", "k2", "qd_max_deg", "tau_max", "qp")
+
+
+#: Largest number of recorded samples a scenario may ask for.
+MAX_SAMPLES = 100_000
+
+#: Range of ``[trajectory].duration`` and ``[sim].dt`` [time unit]: outside it, T² and 1/T²
+#: of the cubic profile (4.24) leave the range of double precision (OverflowError, 1/0).
+TIME_RANGE = (1e-9, 1e9)
