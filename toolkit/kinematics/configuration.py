@@ -10,17 +10,26 @@ All positions are in plane coordinates (metres along e1, e2 of
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Hashable
-from functools import cached_property
 from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from toolkit.errors import ConfigurationError, InputError
+from toolkit.errors import InputError
+from toolkit.kinematics.manipulability import (
+    manipulability_weights,
+    revolute_contraction,
+    tip_gram,
+)
+from toolkit.kinematics.planar_jacobians import (
+    joint_senses_origins,
+    point_jacobian_derivative,
+    points_jacobians,
+)
 from toolkit.kinematics.spatial import cross, point_jacobian_from_frame
+from toolkit.kinematics.state_cache import state_property, state_property_names, state_vector
 from toolkit.model.planar_model import PlanarModel
 
 if TYPE_CHECKING:
@@ -29,41 +38,8 @@ if TYPE_CHECKING:
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: The frame origin, the default point of :meth:`Configuration.point_jacobian` and co.
 _ORIGIN = (0.0, 0.0, 0.0)
-#: (p₂, p₁) * _TURN = (−p₂, p₁): the in-plane quarter turn of a reversed point.
-_TURN = np.array([-1.0, 1.0])
-
 
 _T = TypeVar("_T")
-
-
-class _state_property(cached_property[_T]):  # noqa: N801 (a decorator, like its base)
-    """``functools.cached_property`` without its lock (Python 3.11 takes one per access).
-
-    A Configuration is read from one thread, and :meth:`Configuration.update` clears these.
-    """
-
-    def __get__(self, instance, owner=None):
-        if instance is None:
-            return self
-        cache = instance.__dict__
-        name = self.attrname
-        if name in cache:
-            return cache[name]
-        value = cache[name] = self.func(instance)
-        return value
-
-
-def _vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
-    if values is None:
-        return np.zeros(n)
-    array = np.array(values, dtype=float).reshape(-1)
-    if array.shape != (n,):
-        raise ConfigurationError(f"{what} has {array.size} entries, expected {n} (one per joint)")
-    # A finite sum means finite entries (a sum of finite values overflows only past 1e308).
-    if not (math.isfinite(array.sum()) or np.isfinite(array).all()):
-        raise ConfigurationError(f"{what} has non-finite entries: {array.tolist()}")
-    array.setflags(write=False)
-    return array
 
 
 class Configuration:
@@ -102,7 +78,10 @@ class Configuration:
         moves = np.arange(model.dof)[None, :] < self._midpoint_parents[:, None]
         self._midpoint_moves = moves[:, None, :]
         #: Whether every joint is revolute (the O(n) manipulability gradient applies).
-        self._all_revolute = all(kind == "revolute" for kind in model.chain.joint_types)
+        self._revolute = np.array(
+            [kind == "revolute" for kind in model.chain.joint_types], dtype=bool
+        )
+        self._all_revolute = bool(self._revolute.all())
         #: Whether the model has gravity (read once: pinocchio converts it on every access).
         self._gravity = bool(np.any(model.model.gravity.linear))
         self._n = model.dof
@@ -117,8 +96,8 @@ class Configuration:
             ConfigurationError: Wrong lengths or non-finite values.
         """
         n = self._n
-        self.q = _vector(q, n, "q")
-        self.qd = _vector(qd, n, "qd")
+        self.q = state_vector(q, n, "q")
+        self.qd = state_vector(qd, n, "qd")
         cache = self.__dict__
         for key in _CACHED:
             cache.pop(key, None)
@@ -158,12 +137,12 @@ class Configuration:
             pose.rotation @ np.asarray(point, float) + pose.translation
         )
 
-    @_state_property
+    @state_property
     def tip_position(self) -> np.ndarray:
         """r₁ = (x_tip, y_tip) of eq. (5.2) [m]."""
         return self.frame_position(self.model.tip_frame_id)
 
-    @_state_property
+    @state_property
     def tip_angle(self) -> float:
         """Orientation of the tip about the plane normal, relative to its pose at q = 0 [rad]."""
         e1, e2 = self.model.plane.basis.T
@@ -172,19 +151,19 @@ class Configuration:
         direction = rotation @ (zero.T @ e1)
         return float(np.arctan2(e2 @ direction, e1 @ direction))
 
-    @_state_property
+    @state_property
     def joint_positions(self) -> np.ndarray:
         """(n + 1, 2) every joint origin and the tip, in plane coordinates [m]."""
         points = [self.frame_position(i) for i in self.model.link_frame_ids]
         return np.array([*points, self.tip_position])
 
-    @_state_property
+    @state_property
     def _midpoint_world(self) -> np.ndarray:
         """(n, 3) the midpoints in world coordinates [m]."""
         oMf = self.data.oMf
         return np.array([oMf[i].translation for i in self.model.midpoint_frame_ids]).reshape(-1, 3)
 
-    @_state_property
+    @state_property
     def midpoint_positions(self) -> np.ndarray:
         """(n, 2) the thesis's points p_i, midpoints of the links [m]."""
         return self._midpoint_world @ self.model.plane.basis
@@ -223,7 +202,7 @@ class Configuration:
             rows = np.vstack([rows, plane.normal @ J6[3:]])
         return rows
 
-    @_state_property
+    @state_property
     def _world_jacobian(self) -> np.ndarray:
         """(6, n) the joint Jacobian columns in the world frame (linear rows first).
 
@@ -232,7 +211,7 @@ class Configuration:
         """
         return np.atleast_2d(np.array(self.data.J)).reshape(6, -1)
 
-    @_state_property
+    @state_property
     def midpoint_jacobians(self) -> np.ndarray:
         r"""(n, 2, n) the Jacobian of every midpoint p_i, in plane coordinates [m/rad].
 
@@ -241,33 +220,16 @@ class Configuration:
 
         .. math:: J_{p}[:, j] = B^T (v_j + \omega_j \times p)
         """
-        return self._points_jacobians(self._midpoint_world, self._midpoint_moves)
+        return points_jacobians(
+            self._world_jacobian, self.model.plane, self._midpoint_world, self._midpoint_moves
+        )
 
-    def _points_jacobians(self, points: np.ndarray, moves: np.ndarray) -> np.ndarray:
-        """(P, 2, n) Jacobians of world points (P, 3); ``moves`` (P, 1, n) masks the joints.
-
-        ``moves[i, 0, j]`` says whether joint j moves point i (comes before the Pinocchio
-        joint the point rides on).
-
-        In a planar chain every ω_j is w_j n (w_j = n·ω_j: ±1 for a revolute joint, 0 for a
-        prismatic one), so in plane coordinates B^T(ω_j × p) = w_j (−p₂, p₁).
-        """
-        J = self._world_jacobian
-        plane = self.model.plane
-        v = plane.to_plane(J[:3])
-        w = plane.normal @ J[3:]
-        p = points @ plane.basis
-        perpendicular = p[:, ::-1] * _TURN  # (−p₂, p₁)
-        jacobians = v[None, :, :] + perpendicular[:, :, None] * w[None, None, :]
-        jacobians *= moves
-        return jacobians
-
-    @_state_property
+    @state_property
     def tip_jacobian(self) -> np.ndarray:
         """J₁ of the tip position, (2, n) [m/rad] (eqs. 4.3, 5.2)."""
         return self.point_jacobian(self.model.tip_frame_id)
 
-    @_state_property
+    @state_property
     def tip_jacobian_with_orientation(self) -> np.ndarray:
         """Jacobian of (x_tip, y_tip, φ_tip), (3, n)."""
         return self.point_jacobian(self.model.tip_frame_id, orientation=True)
@@ -298,7 +260,7 @@ class Configuration:
             result = np.append(result, plane.normal @ alpha)
         return result
 
-    @_state_property
+    @state_property
     def tip_jdot_qdot(self) -> np.ndarray:
         """J̇₁q̇ of the tip position [m/s²] (eqs. 5.3, 5.6)."""
         return self.point_jdot_qdot(self.model.tip_frame_id)
@@ -306,68 +268,41 @@ class Configuration:
     def point_jacobian_derivative(
         self, frame_id: int, point: npt.ArrayLike = (0.0, 0.0, 0.0)
     ) -> np.ndarray:
-        r"""∂J/∂q of a point fixed in a frame, planar and analytic: [:, j, k] = ∂J_j/∂q_k.
+        """∂J/∂q of a point fixed in a frame, planar and analytic: [:, j, k] = ∂J_j/∂q_k.
 
-        With R the in-plane rotation by +90°, s_j = ±1 the sense of revolute axis j about
-        the normal, o_j joint j's origin, a_j prismatic axis j (in the plane) and p the
-        point, for joints j, k that move the point (columns of other joints are zero):
+        The formula is :func:`~toolkit.kinematics.planar_jacobians.point_jacobian_derivative`.
 
-        .. math::
-            \partial J_j/\partial q_k = \begin{cases}
-              -s_j s_k (p - o_{\max(j,k)}) & j, k \text{ revolute} \\
-              s_{\min} R\, a_{\max} & \text{one revolute (the lower index), one prismatic} \\
-              0 & \text{otherwise}
-            \end{cases}
+        Args:
+            frame_id: Pinocchio frame the point is fixed in.
+            point: The point in the frame's coordinates [m].
 
         Returns:
             (2, n, n) [m/rad²], symmetric in its last two indices.
         """
         model, data, plane = self.model.model, self.data, self.model.plane
-        n = self.model.dof
         body = int(model.frames[frame_id].parentJoint)
         pose = data.oMf[frame_id]
         p = plane.to_plane(pose.rotation @ np.asarray(point, dtype=float) + pose.translation)
-        # Each joint's axis and origin from its world Jacobian column (v_j, ω_j): a revolute
-        # joint has ω_j = s_j n and v_j = o_j × ω_j, so o_j = ω_j × v_j in the plane; a
-        # prismatic one has ω_j = 0 and v_j its axis.
-        J = self._world_jacobian
-        Jv = J[:3]
-        senses, origins = self._joint_senses_origins
-        turned = (plane.to_plane(Jv).T @ np.array([[0.0, 1.0], [-1.0, 0.0]])).reshape(n, 2)
-        revolute = np.array([kind == "revolute" for kind in self.model.chain.joint_types])
-        index = np.arange(n)
-        high = np.maximum.outer(index, index)
-        low = np.minimum.outer(index, index)
-        both = revolute[low] & revolute[high] & (high < body)
-        mixed = revolute[low] & ~revolute[high] & (high < body)
-        sense_product = (senses[:, None] * senses[None, :])[:, :, None]
-        value = np.where(
-            both[:, :, None],
-            -sense_product * (p - origins[high]),
-            np.where(mixed[:, :, None], senses[low][:, :, None] * turned[high], 0.0),
+        return point_jacobian_derivative(
+            self._world_jacobian, plane, p, body, self._revolute, self._joint_senses_origins
         )
-        return np.ascontiguousarray(value.transpose(2, 0, 1))
 
-    @_state_property
+    @state_property
     def _joint_senses_origins(self) -> tuple[np.ndarray, np.ndarray]:
         """(s, o): each joint's sense s_j = ±1 about the normal, and its origin o_j [m].
 
         (n,) and (n, 2) in plane coordinates, from its world Jacobian column (v_j, ω_j).
         """
-        plane = self.model.plane
-        J = self._world_jacobian
-        senses = np.sign(plane.normal @ J[3:])
-        origins = plane.to_plane(cross(J[3:].T, J[:3].T).T).T
-        return senses, origins
+        return joint_senses_origins(self._world_jacobian, self.model.plane)
 
-    @_state_property
+    @state_property
     def tip_jacobian_derivative(self) -> np.ndarray:
         """∂J₁/∂q of the tip, (2, n, n); see :meth:`point_jacobian_derivative`."""
         return self.point_jacobian_derivative(self.model.tip_frame_id)
 
     # --- manipulability ------------------------------------------------------------
 
-    @_state_property
+    @state_property
     def manipulability(self) -> float:
         """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²].
 
@@ -379,34 +314,17 @@ class Configuration:
         sigma = self._tip_singular_values[1]
         return float(np.prod(sigma)) if sigma.size == 2 else 0.0
 
-    @_state_property
+    @state_property
     def _tip_gram(self) -> tuple[float, float, float, float] | None:
-        """(a, b, c, w) of J₁J₁ᵀ = [[a, b], [b, c]] and w = √(ac − b²), or None.
+        """(a, b, c, w) of J₁J₁ᵀ = [[a, b], [b, c]] and w, or None (:func:`tip_gram`)."""
+        return tip_gram(self.tip_jacobian)
 
-        ac − b² is summed as Lagrange's identity Σ_{i<j} (x_i y_j − x_j y_i)² of the rows x, y
-        of J₁ (no cancellation), so w and W = w(J₁⁺)ᵀ = adj(J₁J₁ᵀ)J₁/w of
-        :attr:`manipulability_gradient` carry relative errors of about ε σ₁/σ₂, as the SVD
-        does. None (the SVD takes over) for n < 2 and for σ₂/σ₁ < 10⁻⁶, i.e.
-        ac − b² < 10⁻¹² (a + c)², with the exact singularity ac − b² = 0 among them.
-        """
-        if self.model.dof < 2:
-            return None
-        J = self.tip_jacobian
-        x, y = J[0], J[1]
-        a, b, c = float(x @ x), float(x @ y), float(y @ y)
-        minors = np.outer(x, y)
-        minors -= minors.T
-        det = 0.5 * float(np.einsum("ij,ij->", minors, minors))
-        if not det > 1e-12 * (a + c) ** 2:
-            return None
-        return a, b, c, math.sqrt(det)
-
-    @_state_property
+    @state_property
     def _tip_singular_values(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         U, sigma, Vt = np.linalg.svd(self.tip_jacobian, full_matrices=False)
         return U, sigma, Vt
 
-    @_state_property
+    @state_property
     def manipulability_gradient(self) -> np.ndarray:
         r"""∂w/∂q [m²/rad], analytic (planar ∂J/∂q and the SVD of J₁).
 
@@ -421,42 +339,18 @@ class Configuration:
         bounded direction along which w rises at least at the rate |∂w/∂q|.
         """
         gram = self._tip_gram
-        if gram is not None:
-            # W = σ₂u₁v₁ᵀ + σ₁u₂v₂ᵀ = w (J₁⁺)ᵀ = adj(J₁J₁ᵀ) J₁ / w, away from singularities.
-            a, b, c, w = gram
-            J = self.tip_jacobian
-            weights = np.array([[c, -b], [-b, a]]) @ J / w
-        else:
-            U, sigma, Vt = self._tip_singular_values
-            if sigma.size < 2:  # n = 1: w = 0 for every q
-                return np.zeros(self.model.dof)
-            others = sigma[::-1]  # Π_{l≠i} σ_l of two singular values: the other one
-            weights = (U * others) @ Vt  # W = Σ_i (Π_{l≠i} σ_l) u_i v_iᵀ
+        svd = None if gram is not None else self._tip_singular_values
+        weights = manipulability_weights(self.tip_jacobian, gram, svd)
+        if weights is None:  # n = 1: w = 0 for every q
+            return np.zeros(self.model.dof)
         # ∂w/∂q_k = Σ W ⊙ ∂J/∂q_k
         if self._all_revolute:
-            return self._revolute_contraction(weights)
+            return revolute_contraction(weights, self.tip_position, self._joint_senses_origins)
         return np.einsum("ab,abk->k", weights, self.tip_jacobian_derivative)
-
-    def _revolute_contraction(self, weights: np.ndarray) -> np.ndarray:
-        r"""Σ_j W_j · ∂J_j/∂q_k of the tip for a chain of revolute joints only, in O(n).
-
-        With a_j = s_j W_j and ∂J_j/∂q_k = −s_j s_k (p − o_{max(j,k)}) (see
-        :meth:`point_jacobian_derivative`; every joint moves the tip):
-
-        .. math:: -s_k \Big[\Big(\sum_{j \le k} a_j\Big)\cdot(p - o_k)
-                  + \sum_{j > k} a_j \cdot (p - o_j)\Big]
-        """
-        senses, origins = self._joint_senses_origins
-        arms = self.tip_position - origins
-        a = weights.T * senses[:, None]
-        below = np.cumsum(a, axis=0)
-        own = np.einsum("jk,jk->j", a, arms)
-        above = np.cumsum(own[::-1])[::-1] - own
-        return -senses * (np.einsum("jk,jk->j", below, arms) + above)
 
     # --- distances ----------------------------------------------------------------
 
-    @_state_property
+    @state_property
     def distances(self) -> LinkObstacleDistances:
         """Signed distance, witness points, normal and ∂d/∂q of every link–obstacle pair.
 
@@ -469,7 +363,7 @@ class Configuration:
             raise InputError("this configuration has no collision scene (pass scene=...)")
         return self.scene.compute(self.data, self.q)
 
-    @_state_property
+    @state_property
     def signed_distances(self) -> np.ndarray:
         """(L, O) the signed distance d of every link–obstacle pair [m] (:attr:`distances`).
 
@@ -489,20 +383,20 @@ class Configuration:
 
     # --- dynamics ------------------------------------------------------------------
 
-    @_state_property
+    @state_property
     def mass_matrix(self) -> np.ndarray:
         """M(q) by CRBA (eq. 3.37) [kg m²]."""
         M = pin.crba(self.model.model, self._dynamics, self.q)
         return np.triu(M) + np.triu(M, 1).T
 
-    @_state_property
+    @state_property
     def gravity_torques(self) -> np.ndarray:
         """g(q) (eq. 3.47) [N m]; zero unless the model was loaded with gravity."""
         if not self._gravity:
             return np.zeros(self.model.dof)
         return np.array(pin.computeGeneralizedGravity(self.model.model, self._dynamics, self.q))
 
-    @_state_property
+    @state_property
     def nonlinear_effects(self) -> np.ndarray:
         """c(q, q̇) = C(q, q̇)q̇ by RNEA with zero acceleration, gravity excluded (3.43) [N m]."""
         tau = pin.rnea(self.model.model, self._dynamics, self.q, self.qd, self._zeros)
@@ -524,6 +418,5 @@ class Configuration:
         return np.array(qdd, dtype=float).reshape(-1)
 
 
-_CACHED = {
-    name for name, value in vars(Configuration).items() if isinstance(value, cached_property)
-}
+#: What :meth:`Configuration.update` clears.
+_CACHED = state_property_names(Configuration)
