@@ -125,7 +125,7 @@ def test_prismatic_chains_take_the_full_contraction() -> None:
 @pytest.mark.parametrize("level", ["velocity", "acceleration"])
 @pytest.mark.parametrize("potential", ["clearance", "thesis", "manipulability"])
 def test_one_joint_arms_take_the_same_paths(level: str, potential: str) -> None:
-    from toolkit.benchmark import arm_model, build_controller
+    from toolkit.bench.evaluation import arm_model, build_controller
 
     model = arm_model("planar1")
     controller = build_controller(model, level, potential)  # type: ignore[arg-type]
@@ -141,7 +141,7 @@ def test_one_joint_arms_take_the_same_paths(level: str, potential: str) -> None:
 
 @pytest.mark.parametrize("name", ARMS)
 def test_signed_distances_equal_the_full_distances(name: str) -> None:
-    from toolkit.benchmark import arm_model, obstacles_for
+    from toolkit.bench.evaluation import arm_model, obstacles_for
     from toolkit.collision.scene import CollisionScene
 
     model = arm_model(name)
@@ -174,7 +174,7 @@ def test_the_shared_identity_takes_the_path_of_a_plain_identity() -> None:
 
 
 def test_nearest_corners_at_once_equal_the_per_obstacle_loop() -> None:
-    from toolkit.benchmark import arm_model
+    from toolkit.bench.evaluation import arm_model
     from toolkit.collision.scene import CollisionScene
     from toolkit.tasks import ClearanceConstraint
 

@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from toolkit.benchmark import _controller, arm_model, build_controller
+from toolkit.bench.evaluation import _controller, arm_model, build_controller
 from toolkit.potentials import ThesisObstaclePotential
 
 KERNELS = (

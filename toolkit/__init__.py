@@ -45,13 +45,15 @@ _LAZY = {
 #: Submodules reachable as attributes (``toolkit.dynamics.EulerLagrangeReference``).
 _SUBMODULES = (
     "analysis",
-    "benchmark",
+    "bench",
+    "benchmark",  # moved to toolkit.bench.evaluation (warns), for one release
     "cli",
     "collision",
     "description",
     "dynamics",
     "io_utils",
     "kinematics",
+    "linalg",
     "model",
     "obstacles",
     "potentials",

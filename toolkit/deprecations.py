@@ -16,11 +16,17 @@ from __future__ import annotations
 
 import importlib
 import sys
+import types
 import warnings
 from collections.abc import Callable
 
 #: Old module path → new module path (a shim module stays at the old path).
-MOVED_MODULES: dict[str, str] = {}
+MOVED_MODULES: dict[str, str] = {
+    "toolkit.benchmark": "toolkit.bench.evaluation",
+    "toolkit.benchmark_peers": "toolkit.bench.peers",
+    "toolkit.solver.hqp_bench": "toolkit.bench.hqp",
+    "toolkit.studies.bench": "toolkit.bench.sweep",
+}
 
 #: Old dotted name → new dotted name, for names that left a module that stays.
 MOVED_NAMES: dict[str, str] = {
@@ -36,18 +42,23 @@ def _warn(old: str, new: str) -> None:
     )
 
 
-def alias_moved_module(old: str) -> None:
+def alias_moved_module(old: str) -> types.ModuleType:
     """Warn that module ``old`` moved and make its import give the new module.
 
-    Called at the top of a shim module: replaces ``sys.modules[old]`` by the new module,
-    so that ``import old`` (after this call returns) is the new module object.
+    Called by a shim module: replaces ``sys.modules[old]`` by the new module, so that
+    ``import old`` gives the new module object.
 
     Args:
-        old: The shim's ``__name__``, a key of :data:`MOVED_MODULES`.
+        old: The shim's ``__spec__.name`` (its dotted path, also under ``python -m``), a
+            key of :data:`MOVED_MODULES`.
+
+    Returns:
+        The new module.
     """
     new = MOVED_MODULES[old]
     _warn(old, new)
-    sys.modules[old] = importlib.import_module(new)
+    module = sys.modules[old] = importlib.import_module(new)
+    return module
 
 
 def moved_names_getattr(module: str) -> Callable[[str], object]:

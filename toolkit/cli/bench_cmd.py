@@ -1,24 +1,18 @@
-"""``bench``: the cost of one controller evaluation beside the kernel calls it makes.
+"""``bench``: the one command of the benchmarks in :mod:`toolkit.bench`.
 
-``bench --startup`` instead times the command line's own start: ``--help``, ``list`` and an
-argument error, each in a fresh interpreter.
+By default the cost of one controller evaluation beside the kernel calls it makes
+(:mod:`toolkit.bench.evaluation`, with ``--peers`` also :mod:`toolkit.bench.peers`).
+``--hqp``: one hierarchical-QP step (:mod:`toolkit.bench.hqp`). ``--sweep``: the sweep
+engine's overhead and speed-up (:mod:`toolkit.bench.sweep`, also ``sweep --bench``).
+``--startup``: the command line's own start (:mod:`toolkit.bench.startup`).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import resource
-import statistics
-import subprocess
-import sys
-import time
-from typing import NamedTuple
 
 from toolkit.errors import InputError
-
-#: What ``--startup`` times: commands that must answer without loading the simulation stack.
-STARTUP_COMMANDS = (("--help",), ("list",), ("run", "--potential", "nonsense", "fig5_3"))
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -45,6 +39,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "with --peers also pink's solve_ik)",
     )
     parser.add_argument(
+        "--sweep",
+        action="store_true",
+        help="measure the sweep engine's overhead per variant and its speed-up instead "
+        "(the same as sweep --bench)",
+    )
+    parser.add_argument(
         "--arms",
         default=None,
         help="comma-separated arms (presets or planar<n>); default: the presets and "
@@ -58,49 +58,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-class StartupTime(NamedTuple):
-    """Times [s] of one command line over repeated fresh starts.
-
-    Wall time (median, fastest, slowest) and the median CPU time (user + system) of the
-    process: on a busy machine the wall time includes waiting for a core, the CPU time not.
-    """
-
-    command: str
-    median_s: float
-    min_s: float
-    max_s: float
-    cpu_median_s: float
-
-
-def _children_cpu() -> float:
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
-
-
-def startup_times(repeat: int) -> list[StartupTime]:
-    """Times [s] of ``python -m toolkit ARGS`` for each of :data:`STARTUP_COMMANDS`.
-
-    Each command runs ``repeat`` times in a fresh interpreter (output discarded). The first
-    record is the bare interpreter (``python -c pass``), the floor under every other.
-    """
-    records: list[StartupTime] = []
-    commands = [("-c", "pass"), *(("-m", "toolkit", *args) for args in STARTUP_COMMANDS)]
-    for command in commands:
-        wall, cpu = [], []
-        for _ in range(repeat):
-            start, start_cpu = time.perf_counter(), _children_cpu()
-            subprocess.run([sys.executable, *command], capture_output=True, check=False)
-            wall.append(time.perf_counter() - start)
-            cpu.append(_children_cpu() - start_cpu)
-        name = " ".join(command[2:]) if command[0] == "-m" else "(python -c pass)"
-        records.append(
-            StartupTime(name, statistics.median(wall), min(wall), max(wall), statistics.median(cpu))
-        )
-    return records
-
-
 def _run_startup(args: argparse.Namespace) -> int:
     """Print the start-up times (or JSON)."""
+    from toolkit.bench.startup import startup_times
+
     records = startup_times(max(1, min(args.repeat, 20)))
     if args.json:
         print(json.dumps([r._asdict() for r in records], indent=2))
@@ -121,13 +82,24 @@ def run(args: argparse.Namespace) -> int:
     """Print the table (or JSON)."""
     if args.startup:
         return _run_startup(args)
+    if args.sweep:
+        import logging
+
+        import distributed  # noqa: F401  (configures its loggers on import: quiet them after)
+
+        from toolkit.bench.sweep import format_bench, run_bench
+
+        logging.getLogger("distributed").setLevel(logging.ERROR)
+
+        print(format_bench(run_bench()))
+        return 0
     if args.hqp:
-        from toolkit.solver.hqp_bench import print_bench
+        from toolkit.bench.hqp import print_bench
 
         if args.repeat < 10:
             raise InputError("--repeat must be at least 10")
         return print_bench(args.repeat, args.peers, args.json)
-    from toolkit.benchmark import DEFAULT_ARMS, bench_all, scaling_exponents
+    from toolkit.bench.evaluation import DEFAULT_ARMS, bench_all, scaling_exponents
 
     if args.repeat < 10:
         raise InputError("--repeat must be at least 10")
@@ -137,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     records = bench_all(args.repeat, arms)
     peers = []
     if args.peers:
-        from toolkit.benchmark_peers import bench_peers
+        from toolkit.bench.peers import bench_peers
 
         peers = bench_peers(args.repeat)
     if args.json:

@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     # Dask logs its cluster's life at INFO; the summary says what matters (lost workers too).
     logging.getLogger("distributed").setLevel(logging.INFO if args.verbose else logging.ERROR)
     if args.bench:
-        from toolkit.studies.bench import format_bench, run_bench
+        from toolkit.bench.sweep import format_bench, run_bench
 
         print(format_bench(run_bench()))
         return 0
