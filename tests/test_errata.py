@@ -12,10 +12,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from toolkit.analysis.manipulability import maximum_manipulability_at
+from toolkit.demo.plan import demo_plan
 from toolkit.kinematics.configuration import Configuration
 from toolkit.scenarios.as_printed import as_printed
 from toolkit.scenarios.build import build
-from toolkit.scenarios.demo_plan import demo_plan
 from toolkit.scenarios.metrics import compute_metrics
 from toolkit.scenarios.registry import load_scenario
 from toolkit.trajectories import straight_line

@@ -150,18 +150,19 @@ def test_a_tex_name_is_drawn_as_text(tmp_path: Path) -> None:
 
 
 def test_report_says_where_w_started_and_names_the_null_space(tmp_path: Path) -> None:
-    from toolkit.scenarios.report import ReportRow, _manipulability_course, render
+    from toolkit.demo import ReportRow, render
+    from toolkit.demo.cells import manipulability_course
 
     rising = {
         "manipulability_curve": {"0": 0.0561, "1": 0.3},
         "manipulability_min": 0.0558,
         "manipulability_final": 0.315,
     }
-    assert _manipulability_course(rising) == (
+    assert manipulability_course(rising) == (
         "w starts at 0.056 m², its lowest value, and ends at 0.315 m²"
     )
     falling = dict(rising, manipulability_min=0.02)
-    assert "falls to 0.020 m² at its lowest" in _manipulability_course(falling)
+    assert "falls to 0.020 m² at its lowest" in manipulability_course(falling)
 
     path = tmp_path / "mine.toml"
     path.write_text(MINIMAL)

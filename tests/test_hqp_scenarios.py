@@ -127,7 +127,7 @@ def test_defaults_of_the_hqp_keys():
 
 
 def test_the_report_puts_potentials_and_hqp_side_by_side():
-    from toolkit.scenarios.report import ReportRow, render
+    from toolkit.demo import ReportRow, render
 
     def metrics(clearance, time):
         return {

@@ -657,12 +657,12 @@ def test_view_writes_only_new_empty_or_its_own_files(
 def test_demo_checks_every_output_before_running(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import toolkit.scenarios.report as report
+    import toolkit.demo.orchestration as report
 
     def not_run(*args: object) -> None:
         raise AssertionError("a run started")
 
-    monkeypatch.setattr(report, "_run", not_run)
+    monkeypatch.setattr(report, "run_planned", not_run)
     out = tmp_path / "demo"
     out.mkdir()
     (out / "REPORT.md").write_text("# my own report")

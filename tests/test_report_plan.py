@@ -8,13 +8,14 @@ from pathlib import Path
 
 import pytest
 
+from toolkit.demo.gain_studies import GainRow, GainStudy
+from toolkit.demo.plan import PRINTED, demo_plan, variant_files
+from toolkit.demo.report import render
+from toolkit.demo.rows import ReportRow
 from toolkit.scenarios.as_printed import as_printed, changes
 from toolkit.scenarios.build import build
-from toolkit.scenarios.demo_plan import PRINTED, demo_plan, variant_files
 from toolkit.scenarios.metrics import judge
 from toolkit.scenarios.registry import load_scenario, shipped_names
-from toolkit.scenarios.report import ReportRow, render
-from toolkit.scenarios.report_sections import GainRow, GainStudy
 from toolkit.scenarios.runner import run_scenario
 from toolkit.scenarios.schema import ScenarioError, parse_scenario
 
@@ -144,7 +145,7 @@ def test_report_states_level_and_solver_of_every_run(tmp_path: Path) -> None:
 
 
 def test_a_full_run_counts_in_the_study_as_its_first_contact() -> None:
-    from toolkit.scenarios.report_sections import run_as_gain_row
+    from toolkit.demo.gain_studies import run_as_gain_row
 
     metrics = {
         "status": "completed",

@@ -297,7 +297,7 @@ def test_list_command(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_report_rendering(tmp_path: Path) -> None:
-    from toolkit.scenarios.report import ReportRow, plan, render
+    from toolkit.demo import ReportRow, plan, render
 
     runs = plan()
     kinds = {(r.name, r.kind) for r in runs}

@@ -49,6 +49,7 @@ _SUBMODULES = (
     "benchmark",  # moved to toolkit.bench.evaluation (warns), for one release
     "cli",
     "collision",
+    "demo",
     "description",
     "dynamics",
     "io_utils",

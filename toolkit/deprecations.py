@@ -24,12 +24,33 @@ from collections.abc import Callable
 MOVED_MODULES: dict[str, str] = {
     "toolkit.benchmark": "toolkit.bench.evaluation",
     "toolkit.benchmark_peers": "toolkit.bench.peers",
+    "toolkit.scenarios.demo_plan": "toolkit.demo.plan",
     "toolkit.solver.hqp_bench": "toolkit.bench.hqp",
     "toolkit.studies.bench": "toolkit.bench.sweep",
 }
 
-#: Old dotted name → new dotted name, for names that left a module that stays.
+#: Old dotted name → new dotted name, for names that left a module that stays, or a module
+#: split in several (its old path is then a module serving only these names).
 MOVED_NAMES: dict[str, str] = {
+    "toolkit.scenarios.report.GAIN_SWEEP_SUFFIX": "toolkit.demo.orchestration.GAIN_SWEEP_SUFFIX",
+    "toolkit.scenarios.report.ReportRow": "toolkit.demo.rows.ReportRow",
+    "toolkit.scenarios.report.default_jobs": "toolkit.demo.orchestration.default_jobs",
+    "toolkit.scenarios.report.gain_sweeps": "toolkit.demo.orchestration.gain_sweeps",
+    "toolkit.scenarios.report.plan": "toolkit.demo.plan.plan",
+    "toolkit.scenarios.report.render": "toolkit.demo.report.render",
+    "toolkit.scenarios.report.run_all": "toolkit.demo.orchestration.run_all",
+    "toolkit.scenarios.report.run_gain_sweeps": "toolkit.demo.orchestration.run_gain_sweeps",
+    "toolkit.scenarios.report_sections.CONTACT": "toolkit.demo.gain_studies.CONTACT",
+    "toolkit.scenarios.report_sections.GainRow": "toolkit.demo.gain_studies.GainRow",
+    "toolkit.scenarios.report_sections.GainStudy": "toolkit.demo.gain_studies.GainStudy",
+    "toolkit.scenarios.report_sections.extension_reach": (
+        "toolkit.demo.figure_sections.extension_reach"
+    ),
+    "toolkit.scenarios.report_sections.gain_lines": "toolkit.demo.gain_studies.gain_lines",
+    "toolkit.scenarios.report_sections.gain_studies": "toolkit.demo.gain_studies.gain_studies",
+    "toolkit.scenarios.report_sections.run_as_gain_row": (
+        "toolkit.demo.gain_studies.run_as_gain_row"
+    ),
     "toolkit.solver.priority.identity": "toolkit.linalg.identity",
 }
 

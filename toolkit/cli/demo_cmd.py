@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from toolkit.scenarios.report import ReportRow, default_jobs, run_all
+from toolkit.demo.orchestration import default_jobs, run_all
+from toolkit.demo.rows import ReportRow
 from toolkit.text import escape
 
 

@@ -22,7 +22,7 @@ LABEL = "hqp"
 
 
 class _Row(Protocol):
-    """A report row (:class:`~toolkit.scenarios.report.ReportRow`)."""
+    """A report row (:class:`~toolkit.demo.rows.ReportRow`)."""
 
     @property
     def name(self) -> str: ...
