@@ -297,7 +297,8 @@ def test_list_command(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_report_rendering(tmp_path: Path) -> None:
-    from toolkit.demo import ReportRow, plan, render
+    from toolkit.demo import ReportRow, render
+    from toolkit.demo.plan import plan
 
     runs = plan()
     kinds = {(r.name, r.kind) for r in runs}

@@ -10,7 +10,9 @@
   that read more than one run; :mod:`~toolkit.demo.cells` — how numbers read in them.
 
 The names are imported on first use (PEP 562), so that the command line starts without
-loading the simulation stack.
+loading the simulation stack. The functions named like their modules are not among them
+(``toolkit.demo.plan`` is the module): :func:`toolkit.demo.plan.plan`,
+:func:`toolkit.demo.gain_studies.gain_studies`.
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from toolkit.demo.gain_studies import GainRow, GainStudy, gain_studies
+    from toolkit.demo.gain_studies import GainRow, GainStudy
     from toolkit.demo.orchestration import default_jobs, gain_sweeps, run_all, run_gain_sweeps
-    from toolkit.demo.plan import PlannedRun, demo_plan, plan
+    from toolkit.demo.plan import PlannedRun, demo_plan
     from toolkit.demo.report import render
     from toolkit.demo.rows import ReportRow, run_planned
 
@@ -33,9 +35,7 @@ _LAZY = {
     "ReportRow": "rows",
     "default_jobs": "orchestration",
     "demo_plan": "plan",
-    "gain_studies": "gain_studies",
     "gain_sweeps": "orchestration",
-    "plan": "plan",
     "render": "report",
     "run_all": "orchestration",
     "run_gain_sweeps": "orchestration",
@@ -63,9 +63,7 @@ __all__ = [
     "ReportRow",
     "default_jobs",
     "demo_plan",
-    "gain_studies",
     "gain_sweeps",
-    "plan",
     "render",
     "run_all",
     "run_gain_sweeps",
