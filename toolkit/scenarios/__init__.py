@@ -1,4 +1,4 @@
-"""Scenario files of chapter 5 and users' own: schema, building, running, reporting.
+"""Scenario files of chapter 5 and users' own: schema, building, running, metrics, figures.
 
 The names are imported on first use (PEP 562): ``list`` reads the shipped files without
 loading the simulation stack.
