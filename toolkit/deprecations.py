@@ -32,6 +32,9 @@ MOVED_MODULES: dict[str, str] = {
 #: Old dotted name → new dotted name, for names that left a module that stays, or a module
 #: split in several (its old path is then a module serving only these names).
 MOVED_NAMES: dict[str, str] = {
+    "toolkit.cli.bench_cmd.STARTUP_COMMANDS": "toolkit.bench.startup.STARTUP_COMMANDS",
+    "toolkit.cli.bench_cmd.StartupTime": "toolkit.bench.startup.StartupTime",
+    "toolkit.cli.bench_cmd.startup_times": "toolkit.bench.startup.startup_times",
     "toolkit.scenarios.report.GAIN_SWEEP_SUFFIX": "toolkit.demo.orchestration.GAIN_SWEEP_SUFFIX",
     "toolkit.scenarios.report.ReportRow": "toolkit.demo.rows.ReportRow",
     "toolkit.scenarios.report.default_jobs": "toolkit.demo.orchestration.default_jobs",

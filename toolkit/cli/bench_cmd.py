@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from toolkit.deprecations import moved_names_getattr
 from toolkit.errors import InputError
 
 
@@ -137,3 +138,7 @@ def run(args: argparse.Namespace) -> int:
     elif args.peers:
         print("\npeers: neither pink nor roboticstoolbox is installed (pip install .[peers])")
     return 0
+
+
+#: ``StartupTime``, ``startup_times``, ``STARTUP_COMMANDS``: moved to :mod:`toolkit.bench.startup`.
+__getattr__ = moved_names_getattr(__name__)
