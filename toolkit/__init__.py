@@ -45,13 +45,16 @@ _LAZY = {
 #: Submodules reachable as attributes (``toolkit.dynamics.EulerLagrangeReference``).
 _SUBMODULES = (
     "analysis",
-    "benchmark",
+    "bench",
+    "benchmark",  # moved to toolkit.bench.evaluation (warns), for one release
     "cli",
     "collision",
+    "demo",
     "description",
     "dynamics",
     "io_utils",
     "kinematics",
+    "linalg",
     "model",
     "obstacles",
     "potentials",

@@ -10,6 +10,7 @@ import io
 import json
 import logging
 import re
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,8 @@ from toolkit.io_utils import write_bytes_atomic
 from toolkit.studies.spec import Axis, SweepSpec
 
 _LOG = logging.getLogger(__name__)
+#: Held while a sweep's figures are drawn (pyplot is not thread-safe).
+_DRAWING = threading.Lock()
 
 #: Colour of each status; any other status is drawn grey.
 STATUS_COLOURS = {
@@ -179,8 +182,15 @@ def figure_files(spec: SweepSpec, table: pa.Table) -> dict[str, bytes]:
     """The sweep's figures as PNG bytes by file name (drawn, not written).
 
     One ``METRIC_vs_KEY.png`` per axis, and ``METRIC_heatmap.png`` for a grid of two axes.
-    A metric the table lacks or that is not numeric is logged and drawn nowhere.
+    A metric the table lacks or that is not numeric is logged and drawn nowhere. Sweeps
+    that end at once in threads of one process (the demo's) draw one after the other:
+    pyplot's state is global.
     """
+    with _DRAWING:
+        return _figure_files(spec, table)
+
+
+def _figure_files(spec: SweepSpec, table: pa.Table) -> dict[str, bytes]:
     metric = spec.metric
     if metric not in table.column_names:
         _LOG.warning("no figure: the table has no column %r (no variant measured it)", metric)
