@@ -475,10 +475,13 @@ def test_a_sweep_never_touches_what_it_did_not_write(
             assert len(Journal(out).counts()) == 2
             marker = json.loads((out / MARKER).read_text())
             assert {"results.parquet", "results.csv"} <= set(marker["files"])
-            if keep_runs:
-                for identity in Journal(out).records():
+            for identity, record in Journal(out).records().items():
+                if record["folder"]:  # a kept run: a whole run folder of its own
+                    assert record["folder"] == f"runs/{identity}"
                     run = json.loads((out / "runs" / identity / MARKER).read_text())
                     assert "metrics.json" in run["files"]
+            if keep_runs and outcome.ran:
+                assert any(r["folder"] for r in Journal(out).records().values())
         # refusals the rule requires
         user_inside = any(k.startswith("out/") for k in planted)
         if holder is not None or link in (".sweep", "runs"):
@@ -510,3 +513,20 @@ def test_a_swallowed_sigterm_still_ends_the_command() -> None:
     )
     assert done.returncode == 143 and "still running" not in done.stdout
     assert "terminated (cleanup did not finish in time)" in done.stderr
+
+
+def test_a_variants_identity_is_the_hash_of_its_whole_scenario() -> None:
+    """The identity read field by field is the hash of ``asdict`` (resumes stay valid)."""
+    import dataclasses
+    import hashlib
+
+    from toolkit.studies.spec import load_sweep, shipped_sweeps
+    from toolkit.studies.variants import canonical_json, scenario_hash
+
+    for name in shipped_sweeps():
+        for variant in resolve(load_sweep(name))[:3]:
+            assert variant.scenario is not None
+            content = dataclasses.asdict(variant.scenario)
+            content.pop("source")
+            expected = hashlib.sha256(canonical_json(content).encode()).hexdigest()[:16]
+            assert scenario_hash(variant.scenario) == expected == variant.identity

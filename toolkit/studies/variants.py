@@ -51,11 +51,41 @@ def _digest(value: Any) -> str:
     return hashlib.sha256(canonical_json(value).encode("utf-8")).hexdigest()[:HASH_LENGTH]
 
 
+def _fields(value: Any) -> Any:
+    """A dataclass as the mapping of its fields, one level (JSON encodes the rest)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    return str(value)
+
+
 def scenario_hash(scenario: Scenario) -> str:
-    """Content hash of a resolved scenario: every checked key except its ``source``."""
-    content = dataclasses.asdict(scenario)
+    """Content hash of a resolved scenario: every checked key except its ``source``.
+
+    The text hashed is that of :func:`canonical_json` over ``dataclasses.asdict`` without
+    ``source``; the fields are read one level at a time as JSON reaches them instead of
+    copying the whole record first.
+    """
+    content = _fields(scenario)
     content.pop("source")
-    return _digest(content)
+    text = json.dumps(
+        content, sort_keys=True, separators=(",", ":"), allow_nan=False, default=_fields
+    )
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:HASH_LENGTH]
+
+
+def _with_value(data: dict[str, Any], path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    """``data`` with ``path`` set to ``value``, the tables and lists along the path copied.
+
+    Everything else is shared: the scenario schema reads a mapping, it never changes one.
+    """
+    top: dict[str, Any] = dict(data)
+    node: Any = top
+    for step in path[:-1]:
+        child = node[step]
+        node[step] = child = dict(child) if isinstance(child, dict) else list(child)
+        node = child
+    node[path[-1]] = copy.deepcopy(value)
+    return top
 
 
 def resolve(spec: SweepSpec, max_steps: int | None = None) -> list[Variant]:
@@ -75,10 +105,10 @@ def resolve(spec: SweepSpec, max_steps: int | None = None) -> list[Variant]:
         set_path(base, path, value)
     variants = []
     for index, values in enumerate(spec.combinations()):
-        data = copy.deepcopy(base)
+        data = base
         parameters = {}
         for axis, value in zip(spec.axes, values, strict=True):
-            set_path(data, axis.path, value)
+            data = _with_value(data, axis.path, value)
             parameters[axis.key] = value
         try:
             scenario = parse_mapping(data, spec.scenario_source)
