@@ -6,6 +6,13 @@
 - :mod:`~toolkit.analysis.manipulability`: the largest w, overall and at a tip point.
 """
 
+from toolkit.analysis.batch import (
+    BatchKinematics,
+    PlanarChainGeometry,
+    batch_kinematics,
+    planar_forward,
+    planar_singular_values,
+)
 from toolkit.analysis.ellipses import (
     Ellipse,
     acceleration_ellipse,
@@ -35,12 +42,15 @@ from toolkit.analysis.measures import (
 )
 
 __all__ = [
+    "BatchKinematics",
     "Ellipse",
     "InertiaEllipse",
     "ManipulabilityMaximum",
     "ManipulabilityMeasures",
+    "PlanarChainGeometry",
     "acceleration_ellipse",
     "asada_inertia_ellipse",
+    "batch_kinematics",
     "draw_ellipse",
     "dynamic_manipulability",
     "force_ellipse",
@@ -52,7 +62,9 @@ __all__ = [
     "maximum_manipulability",
     "maximum_manipulability_at",
     "min_singular_value",
+    "planar_forward",
     "planar_section",
+    "planar_singular_values",
     "singular_values",
     "task_jacobian",
     "velocity_ellipse",
