@@ -3,6 +3,10 @@
 - :mod:`~toolkit.analysis.measures`: w, 1/κ, σ_min, singular values, w_d, Asada's ellipse;
 - :mod:`~toolkit.analysis.ellipses`: velocity, force and acceleration ellipses, and drawing;
 - :mod:`~toolkit.analysis.hessian`: ∂J/∂q and ∂w/∂q in closed form;
+- :mod:`~toolkit.analysis.batch`: closed-form kinematics of (N, n) configurations at once;
+- :mod:`~toolkit.analysis.maps`: workspace maps of the best w per cell;
+- :mod:`~toolkit.analysis.self_motion`: self-motion manifolds and the maximum of w on them;
+- :mod:`~toolkit.analysis.design`: global measures of a design, link-length ratio studies;
 - :mod:`~toolkit.analysis.manipulability`: the largest w, overall and at a tip point.
 """
 
@@ -12,6 +16,13 @@ from toolkit.analysis.batch import (
     batch_kinematics,
     planar_forward,
     planar_singular_values,
+)
+from toolkit.analysis.design import (
+    DesignMeasure,
+    LinkRatioStudy,
+    design_measure,
+    link_ratio_study,
+    ratio_grid,
 )
 from toolkit.analysis.ellipses import (
     Ellipse,
@@ -27,6 +38,7 @@ from toolkit.analysis.manipulability import (
     maximum_manipulability,
     maximum_manipulability_at,
 )
+from toolkit.analysis.maps import WorkspaceMap, self_motion_maximum_map, workspace_map
 from toolkit.analysis.measures import (
     InertiaEllipse,
     ManipulabilityMeasures,
@@ -40,33 +52,57 @@ from toolkit.analysis.measures import (
     task_jacobian,
     yoshikawa,
 )
+from toolkit.analysis.self_motion import (
+    SelfMotion,
+    correct_to_point,
+    local_maximum_at,
+    null_space_ascent,
+    sample_self_motion,
+    three_link_self_motion,
+    trace_self_motion,
+)
 
 __all__ = [
     "BatchKinematics",
+    "DesignMeasure",
     "Ellipse",
     "InertiaEllipse",
+    "LinkRatioStudy",
     "ManipulabilityMaximum",
     "ManipulabilityMeasures",
     "PlanarChainGeometry",
+    "SelfMotion",
+    "WorkspaceMap",
     "acceleration_ellipse",
     "asada_inertia_ellipse",
     "batch_kinematics",
+    "correct_to_point",
+    "design_measure",
     "draw_ellipse",
     "dynamic_manipulability",
     "force_ellipse",
     "frame_id",
     "inverse_condition_number",
     "kinematic_hessian",
+    "link_ratio_study",
+    "local_maximum_at",
     "manipulability_jacobian",
     "manipulability_measures",
     "maximum_manipulability",
     "maximum_manipulability_at",
     "min_singular_value",
+    "null_space_ascent",
     "planar_forward",
     "planar_section",
     "planar_singular_values",
+    "ratio_grid",
+    "sample_self_motion",
+    "self_motion_maximum_map",
     "singular_values",
     "task_jacobian",
+    "three_link_self_motion",
+    "trace_self_motion",
     "velocity_ellipse",
+    "workspace_map",
     "yoshikawa",
 ]

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from toolkit.errors import ConfigurationError
+from toolkit.errors import ConfigurationError, InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 
@@ -47,12 +47,16 @@ class PlanarChainGeometry:
         tip: (2,) the tip p⁰ [m].
         senses: (n,) s_j = ±1 of a revolute joint about the normal, 0 for a prismatic one.
         axes: (n, 2) a prismatic joint's unit axis a_j⁰, zero for a revolute one.
+        lower: (n,) lower joint limits [rad or m] (-inf where unbounded).
+        upper: (n,) upper joint limits [rad or m] (+inf where unbounded).
     """
 
     origins: np.ndarray
     tip: np.ndarray
     senses: np.ndarray
     axes: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
 
     @property
     def dof(self) -> int:
@@ -85,6 +89,37 @@ class PlanarChainGeometry:
             tip=state.tip_position.copy(),
             senses=senses,
             axes=axes,
+            lower=model.lower,
+            upper=model.upper,
+        )
+
+    @classmethod
+    def from_lengths(cls, link_lengths: npt.ArrayLike, q_max: float = np.pi) -> PlanarChainGeometry:
+        """A chain of revolute joints along e1 at q = 0, first joint at the origin.
+
+        The geometry of :func:`~toolkit.description.planar_arm` with the same lengths (the
+        kinematics only: no URDF, no Pinocchio), for design studies of many arms.
+
+        Args:
+            link_lengths: l_i [m], all positive.
+            q_max: Symmetric joint limit [rad].
+
+        Raises:
+            InputError: Lengths that are not positive and finite.
+        """
+        lengths = np.array(link_lengths, dtype=float).reshape(-1)
+        if lengths.size < 1 or not np.all(np.isfinite(lengths)) or not np.all(lengths > 0):
+            raise InputError(f"link lengths must be positive and finite, got {lengths.tolist()}")
+        n = lengths.size
+        joints = np.concatenate([[0.0], np.cumsum(lengths)])
+        origins = np.column_stack([joints[:-1], np.zeros(n)])
+        return cls(
+            origins=origins,
+            tip=np.array([joints[-1], 0.0]),
+            senses=np.ones(n),
+            axes=np.zeros((n, 2)),
+            lower=np.full(n, -q_max),
+            upper=np.full(n, q_max),
         )
 
 

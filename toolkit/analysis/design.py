@@ -1,0 +1,194 @@
+r"""Global measures of an arm's design, and a study of link-length ratios at fixed length.
+
+A design is judged over its reachable workspace by the best posture at each tip point:
+for a cell of a grid over the tip plane, ŵ(cell) is the largest w [m²] of
+:func:`~toolkit.analysis.maps.workspace_map` (best of the random samples whose tip falls
+in the cell, a lower bound of the self-motion maximum that tightens with the samples). Then
+
+.. math::
+    \bar w = \frac{1}{|C|}\sum_{c \in C} \hat w(c), \qquad
+    w_{\min} = \min_{c \in C_\text{inner}} \hat w(c)
+
+with C the reached cells (equal areas, so the mean is the area mean over the workspace) and
+C_inner those whose centre lies in the annulus r_in + δL ≤ ‖r − o₀‖ ≤ L − δL, where
+L = Σ l_i is the reach, r_in = max(0, 2 max l_i − L) the radius of the hole an arm with
+one dominant link leaves around its base, and δ the ``margin``. The margin is needed:
+on the workspace boundary every arm is stretched or folded (w = 0), so the minimum over
+the whole workspace is zero for every design. w scales as L², so designs are compared at
+one total length. This is the global conditioning idea of [Gosselin1991] C. Gosselin,
+J. Angeles, "A global performance index for the kinematic optimization of robotic
+manipulators", J. Mech. Des. 113, 1991, with w in place of 1/κ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from toolkit.analysis.batch import PlanarChainGeometry
+from toolkit.analysis.maps import workspace_map
+from toolkit.errors import InputError
+from toolkit.model.planar_model import PlanarModel
+
+
+@dataclass(frozen=True)
+class DesignMeasure:
+    """The global measure of one design.
+
+    Attributes:
+        link_lengths: (n,) l_i [m].
+        mean: w̄, the mean over the reachable workspace of the best w per cell [m²].
+        minimum: w_min over the inner workspace (module docstring) [m²].
+        reached_cells: |C|, cells of the grid the arm reaches.
+        inner_cells: |C_inner|.
+        samples: Configurations evaluated.
+    """
+
+    link_lengths: np.ndarray
+    mean: float
+    minimum: float
+    reached_cells: int
+    inner_cells: int
+    samples: int
+
+
+def design_measure(
+    model: PlanarModel | PlanarChainGeometry,
+    samples: int = 100_000,
+    cells: int = 31,
+    margin: float = 0.1,
+    seed: int = 0,
+) -> DesignMeasure:
+    """w̄ and w_min of a revolute arm over its reachable workspace (module docstring).
+
+    Args:
+        model: The arm, or its geometry (:meth:`PlanarChainGeometry.from_lengths`).
+        samples: Random configurations of the workspace map.
+        cells: Cells per side of the grid.
+        margin: δ, the fraction of the reach left out at the workspace's boundaries.
+        seed: Seed of the samples.
+
+    Raises:
+        InputError: A prismatic joint, a margin outside [0, 0.5), or no cell in the inner
+            workspace.
+    """
+    geometry = (
+        model if isinstance(model, PlanarChainGeometry) else PlanarChainGeometry.from_model(model)
+    )
+    if not np.all(geometry.revolute):
+        raise InputError("the design measure is defined for revolute arms")
+    if not 0.0 <= margin < 0.5:
+        raise InputError(f"margin must be in [0, 0.5), got {margin}")
+    lengths = np.linalg.norm(geometry.offsets, axis=1)
+    reach = float(lengths.sum())
+    hole = max(0.0, 2.0 * float(lengths.max()) - reach)
+    found = workspace_map(geometry, "manipulability", samples, cells, seed)
+    radius = np.linalg.norm(found.centres - geometry.origins[0], axis=-1)
+    inner = found.reached & (radius >= hole + margin * reach) & (radius <= reach - margin * reach)
+    if not inner.any():
+        raise InputError("no reached cell lies in the inner workspace: more cells or samples")
+    return DesignMeasure(
+        link_lengths=lengths,
+        mean=float(np.mean(found.values[found.reached])),
+        minimum=float(np.min(found.values[inner])),
+        reached_cells=int(found.reached.sum()),
+        inner_cells=int(inner.sum()),
+        samples=samples,
+    )
+
+
+@dataclass(frozen=True)
+class LinkRatioStudy:
+    """Designs of one total length with different link-length ratios.
+
+    Attributes:
+        total_length: L [m].
+        ratios: (K, n) l_i / L of each design (rows sum to 1).
+        mean: (K,) w̄ of each design [m²].
+        minimum: (K,) w_min of each design [m²].
+        best_mean: Index of the design with the largest w̄.
+        best_minimum: Index of the design with the largest w_min.
+    """
+
+    total_length: float
+    ratios: np.ndarray
+    mean: np.ndarray
+    minimum: np.ndarray
+    best_mean: int
+    best_minimum: int
+
+
+def ratio_grid(links: int, steps: int, smallest: float = 0.1) -> np.ndarray:
+    """Every ratio vector on a simplex grid: l_i / L ∈ {smallest, …}, summing to 1.
+
+    Args:
+        links: n.
+        steps: Grid divisions of the free part 1 − n·smallest.
+        smallest: The least fraction of a link.
+
+    Returns:
+        (K, n) ratios, lexicographic order.
+
+    Raises:
+        InputError: ``links`` < 1, ``steps`` < 1 or ``smallest`` ≥ 1/n.
+    """
+    if links < 1 or steps < 1 or not 0.0 <= smallest < 1.0 / links:
+        raise InputError(
+            "need links ≥ 1, steps ≥ 1 and 0 ≤ smallest < 1/links, "
+            f"got {links}, {steps}, {smallest}"
+        )
+    free = 1.0 - links * smallest
+    rows: list[list[int]] = [[]]
+    for _ in range(links - 1):
+        rows = [[*row, k] for row in rows for k in range(steps + 1 - sum(row))]
+    counts = np.array([[*row, steps - sum(row)] for row in rows], dtype=float)
+    return smallest + free * counts / steps
+
+
+def link_ratio_study(
+    total_length: float,
+    ratios: npt.ArrayLike,
+    samples: int = 50_000,
+    cells: int = 31,
+    margin: float = 0.1,
+    seed: int = 0,
+) -> LinkRatioStudy:
+    """:func:`design_measure` of every design l = L · ratio (revolute, ±π, along e1 at q = 0).
+
+    Every design sees the same ``seed``: the same random joint angles (common random
+    numbers), so differences between designs are not sampling noise of the comparison.
+
+    Args:
+        total_length: L [m].
+        ratios: (K, n) fractions of L, each row positive and summing to 1.
+        samples: Per design.
+        cells: Cells per side.
+        margin: δ of :func:`design_measure`.
+        seed: Seed of the samples.
+
+    Raises:
+        InputError: A non-positive L or a row that is not positive or does not sum to 1.
+    """
+    if not (np.isfinite(total_length) and total_length > 0):
+        raise InputError(f"total_length must be positive, got {total_length} m")
+    table = np.atleast_2d(np.array(ratios, dtype=float))
+    if not np.all(table > 0) or not np.allclose(table.sum(axis=1), 1.0, atol=1e-12):
+        raise InputError("each ratio row must be positive and sum to 1")
+    measures = [
+        design_measure(
+            PlanarChainGeometry.from_lengths(total_length * row), samples, cells, margin, seed
+        )
+        for row in table
+    ]
+    mean = np.array([m.mean for m in measures])
+    minimum = np.array([m.minimum for m in measures])
+    return LinkRatioStudy(
+        total_length=float(total_length),
+        ratios=table,
+        mean=mean,
+        minimum=minimum,
+        best_mean=int(np.argmax(mean)),
+        best_minimum=int(np.argmax(minimum)),
+    )
