@@ -202,15 +202,13 @@ def self_motion_maximum_map(
             if found is not None and not found.value <= values[c]:
                 values[c] = found.value
                 configurations[c] = found.q
-    values = values.reshape(cells, cells)
-    configurations = configurations.reshape(cells, cells, geometry.dof)
     return WorkspaceMap(
         measure="manipulability",
         x_edges=sampled.x_edges,
         y_edges=sampled.y_edges,
-        values=values,
-        configurations=configurations,
-        reached=~np.isnan(values),
+        values=values.reshape(cells, cells),
+        configurations=configurations.reshape(cells, cells, geometry.dof),
+        reached=~np.isnan(values.reshape(cells, cells)),
         samples=samples,
         method="self-motion maximum",
     )
