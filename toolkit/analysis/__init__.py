@@ -2,6 +2,7 @@
 
 - :mod:`~toolkit.analysis.measures`: w, 1/κ, σ_min, singular values, w_d, Asada's ellipse;
 - :mod:`~toolkit.analysis.ellipses`: velocity, force and acceleration ellipses, and drawing;
+- :mod:`~toolkit.analysis.polytopes`: velocity and force polygons for box joint limits;
 - :mod:`~toolkit.analysis.hessian`: ∂J/∂q and ∂w/∂q in closed form;
 - :mod:`~toolkit.analysis.batch`: closed-form kinematics of (N, n) configurations at once;
 - :mod:`~toolkit.analysis.maps`: workspace maps of the best w per cell;
@@ -52,6 +53,7 @@ from toolkit.analysis.measures import (
     task_jacobian,
     yoshikawa,
 )
+from toolkit.analysis.polytopes import Polytope, force_polytope, velocity_polytope, zonogon_vertices
 from toolkit.analysis.self_motion import (
     SelfMotion,
     correct_to_point,
@@ -71,6 +73,7 @@ __all__ = [
     "ManipulabilityMaximum",
     "ManipulabilityMeasures",
     "PlanarChainGeometry",
+    "Polytope",
     "SelfMotion",
     "WorkspaceMap",
     "acceleration_ellipse",
@@ -81,6 +84,7 @@ __all__ = [
     "draw_ellipse",
     "dynamic_manipulability",
     "force_ellipse",
+    "force_polytope",
     "frame_id",
     "inverse_condition_number",
     "kinematic_hessian",
@@ -103,6 +107,8 @@ __all__ = [
     "three_link_self_motion",
     "trace_self_motion",
     "velocity_ellipse",
+    "velocity_polytope",
     "workspace_map",
     "yoshikawa",
+    "zonogon_vertices",
 ]
