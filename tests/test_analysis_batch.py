@@ -10,7 +10,7 @@ import pytest
 
 import toolkit
 from toolkit import analysis
-from toolkit.errors import ConfigurationError
+from toolkit.errors import ConfigurationError, InputError
 from toolkit.model import load
 
 from .random_arms import random_planar_urdf
@@ -99,3 +99,14 @@ def test_geometry_is_reusable_and_inputs_are_checked() -> None:
         analysis.batch_kinematics(model, np.zeros((3, 5)))
     with pytest.raises(ConfigurationError, match="non-finite"):
         analysis.batch_kinematics(model, np.full((2, 4), np.nan))
+
+
+def test_the_benchmark_runs_on_a_small_job() -> None:
+    """``bench --analysis`` end to end on a few states (what it measures is not asserted here)."""
+    from toolkit.bench.analysis import bench_arm
+
+    row = bench_arm("arm3", states=200, loop_states=20, rounds=1)
+    assert row.states == 200 and row.loop_states == 20 and row.dof == 3
+    assert row.batch_s > 0 and row.loop_s > 0 and row.ratio == row.loop_s / row.batch_s
+    with pytest.raises(InputError, match="loop_states"):
+        bench_arm("arm3", states=10, loop_states=20)

@@ -6,6 +6,8 @@
   Toolbox's on the same job;
 - :mod:`~toolkit.bench.hqp` — one hierarchical-QP step, and pink's ``solve_ik`` beside it;
 - :mod:`~toolkit.bench.sweep` — the sweep engine's overhead per variant and its speed-up;
+- :mod:`~toolkit.bench.analysis` — batched closed-form kinematics beside a loop over
+  ``Configuration.update``;
 - :mod:`~toolkit.bench.startup` — the command line's own start;
 - :mod:`~toolkit.bench.timing` — the one way they time calls (interleaved, medians).
 
@@ -19,6 +21,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from toolkit.bench.analysis import AnalysisBenchRow, bench_analysis
     from toolkit.bench.evaluation import BenchRecord, bench_all, bench_one, scaling_exponents
     from toolkit.bench.hqp import BenchRow, bench_hqp, bench_pink
     from toolkit.bench.peers import PeerRecord, bench_peers
@@ -28,12 +31,14 @@ if TYPE_CHECKING:
 
 #: Where each public name lives (a module of this package).
 _LAZY = {
+    "AnalysisBenchRow": "analysis",
     "BenchRecord": "evaluation",
     "BenchResult": "sweep",
     "BenchRow": "hqp",
     "PeerRecord": "peers",
     "StartupTime": "startup",
     "bench_all": "evaluation",
+    "bench_analysis": "analysis",
     "bench_hqp": "hqp",
     "bench_one": "evaluation",
     "bench_peers": "peers",
@@ -62,12 +67,14 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "AnalysisBenchRow",
     "BenchRecord",
     "BenchResult",
     "BenchRow",
     "PeerRecord",
     "StartupTime",
     "bench_all",
+    "bench_analysis",
     "bench_hqp",
     "bench_one",
     "bench_peers",

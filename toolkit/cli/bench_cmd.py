@@ -4,7 +4,9 @@ By default the cost of one controller evaluation beside the kernel calls it make
 (:mod:`toolkit.bench.evaluation`, with ``--peers`` also :mod:`toolkit.bench.peers`).
 ``--hqp``: one hierarchical-QP step (:mod:`toolkit.bench.hqp`). ``--sweep``: the sweep
 engine's overhead and speed-up (:mod:`toolkit.bench.sweep`, also ``sweep --bench``).
-``--startup``: the command line's own start (:mod:`toolkit.bench.startup`).
+``--startup``: the command line's own start (:mod:`toolkit.bench.startup`). ``--analysis``:
+batched closed-form kinematics beside a loop over ``Configuration.update``
+(:mod:`toolkit.bench.analysis`).
 """
 
 from __future__ import annotations
@@ -43,6 +45,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="measure the sweep engine's overhead per variant and its speed-up instead "
         "(the same as sweep --bench)",
+    )
+    parser.add_argument(
+        "--analysis",
+        action="store_true",
+        help="time the batched tip kinematics, w and σ_min of 10^5 configurations beside a "
+        "loop over Configuration.update instead (--arms: default arm3, arm7, planar20)",
     )
     parser.add_argument(
         "--arms",
@@ -93,6 +101,14 @@ def run(args: argparse.Namespace) -> int:
 
         print(format_bench(run_bench()))
         return 0
+    if args.analysis:
+        from toolkit.bench.analysis import DEFAULT_ARMS as ANALYSIS_ARMS
+        from toolkit.bench.analysis import print_bench as print_analysis
+
+        names = ANALYSIS_ARMS if args.arms is None else tuple(a for a in args.arms.split(",") if a)
+        if not names:
+            raise InputError("--arms names no arm")
+        return print_analysis(names, args.json)
     if args.hqp:
         from toolkit.bench.hqp import print_bench
 
