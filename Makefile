@@ -9,7 +9,7 @@ STAMP := $(VENV)/.installed
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
-	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.5 GB)"
+	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.6 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on -e ".[dev,notebooks,qp,peers-test]"
