@@ -12,10 +12,12 @@ p⁰. With θ_j = Σ_{i ≤ j, revolute} s_i q_i the angle of link j and d_j = o
     J_{:, j} = s_j\, R_{90°} (p - o_j) \;(\text{revolute}), \qquad
     J_{:, j} = R(\theta_j)\, a_j^0 \;(\text{prismatic})
 
-and φ = θ_{n−1} relative to q = 0. From the rows x, y of J (Cauchy–Binet, no cancellation):
+and φ = θ_{n−1} relative to q = 0. From the rows x, y of J (one Gram–Schmidt step, no
+cancellation; equal to the Cauchy–Binet area √Σ_{i<j}(x_i y_j − x_j y_i)²):
 
 .. math::
-    w^2 = \sum_{i<j} (x_i y_j - x_j y_i)^2, \quad
+    w = \|x\| \, \big\| y - \tfrac{x \cdot y}{x \cdot x} x \big\| \;(x \text{ the longer}),
+    \quad
     \sigma_{1}^2 = \tfrac{a + c}{2} + \sqrt{\big(\tfrac{a - c}{2}\big)^2 + b^2}, \quad
     \sigma_2 = w / \sigma_1
 
@@ -34,7 +36,7 @@ from toolkit.errors import ConfigurationError, InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 
-#: States evaluated together (bounds the (chunk, n, n) temporaries of Cauchy–Binet).
+#: States evaluated together (bounds the (chunk, n, 2) temporaries).
 _CHUNK = 4096
 
 
@@ -193,14 +195,24 @@ def planar_forward(
 
 
 def planar_singular_values(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(w, σ) of (N, 2, n) Jacobians: (N,) and (N, 2), by Cauchy–Binet (module docstring)."""
+    """(w, σ) of (N, 2, n) Jacobians: (N,) and (N, 2) (module docstring).
+
+    w = ‖u‖ ‖v − (u·v/u·u) u‖ with u the longer of the rows x, y and v the other (one
+    Gram–Schmidt step, O(n)): the area of the parallelogram of the two rows, with an
+    absolute error of a few ε ‖x‖ ‖y‖ like the Cauchy–Binet sum, and no cancellation
+    at a singularity (w of order ε σ₁², not √ε σ₁).
+    """
     x, y = J[:, 0], J[:, 1]
-    minors = x[:, :, None] * y[:, None, :]
-    minors -= minors.transpose(0, 2, 1)
-    w = np.sqrt(0.5 * np.einsum("nij,nij->n", minors, minors))
     a = np.einsum("ni,ni->n", x, x)
     b = np.einsum("ni,ni->n", x, y)
     c = np.einsum("ni,ni->n", y, y)
+    swap = c > a
+    u = np.where(swap[:, None], y, x)
+    v = np.where(swap[:, None], x, y)
+    uu = np.maximum(a, c)
+    ratio = np.divide(b, uu, out=np.zeros_like(b), where=uu > 0.0)
+    perpendicular = v - ratio[:, None] * u
+    w = np.sqrt(uu) * np.sqrt(np.einsum("ni,ni->n", perpendicular, perpendicular))
     largest = np.sqrt(0.5 * (a + c) + np.hypot(0.5 * (a - c), b))
     smallest = np.divide(w, largest, out=np.zeros_like(w), where=largest > 0.0)
     return w, np.column_stack([largest, smallest])

@@ -9,10 +9,12 @@ state ``Configuration.update(q)`` (Pinocchio forward kinematics and joint Jacobi
 
 The loop is timed on its first ``loop_states`` states and scaled to N (its cost per state
 does not depend on N); the two are timed in turn in the same rounds
-(:func:`~toolkit.bench.timing.interleaved`, wall clock, BLAS held to one thread so the
-batch gets no more cores than the loop), and the medians over the rounds are reported
-with their ratio. Run ``python -m toolkit bench --analysis [--arms …] [--json]``; nothing
-here is timed in the tests.
+(:func:`~toolkit.bench.timing.interleaved`) on the CPU clock of the calling thread, with
+BLAS held to one thread: all the work of both runs in that thread, the batch gets no more
+cores than the loop, and what other processes take of the core is not counted. The
+medians over the rounds are reported with their ratio. Run
+``python -m toolkit bench --analysis [--arms …] [--json]``; nothing here is timed in the
+tests.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from threadpoolctl import threadpool_limits
 from toolkit.analysis.batch import PlanarChainGeometry, batch_kinematics
 from toolkit.analysis.measures import min_singular_value
 from toolkit.bench.evaluation import arm_model
-from toolkit.bench.timing import WALL, interleaved
+from toolkit.bench.timing import THREAD_CPU, interleaved
 from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
 
@@ -46,8 +48,8 @@ class AnalysisBenchRow:
         dof: n.
         states: N.
         loop_states: States the loop was timed on (scaled to N).
-        batch_s: The batch over all N states [s].
-        loop_s: The loop, scaled to N states [s].
+        batch_s: The batch over all N states [s of CPU time].
+        loop_s: The loop, scaled to N states [s of CPU time].
         ratio: loop_s / batch_s.
         rounds: Timed rounds.
     """
@@ -67,7 +69,7 @@ class AnalysisBenchRow:
 
 
 def bench_arm(
-    arm: str, states: int = STATES, loop_states: int = 5_000, rounds: int = 3, seed: int = 0
+    arm: str, states: int = STATES, loop_states: int = 2_000, rounds: int = 3, seed: int = 0
 ) -> AnalysisBenchRow:
     """Time the batch over ``states`` configurations and the loop over ``loop_states``.
 
@@ -95,7 +97,7 @@ def bench_arm(
         return sink
 
     with threadpool_limits(1):
-        times = interleaved({"batch": batch, "loop": loop}, rounds, WALL, warmup=1)
+        times = interleaved({"batch": batch, "loop": loop}, rounds, THREAD_CPU, warmup=1)
     batch_s = float(np.median(times["batch"]))
     loop_s = float(np.median(times["loop"])) * states / loop_states
     return AnalysisBenchRow(
@@ -114,7 +116,7 @@ def bench_analysis(
     arms: Sequence[str] = DEFAULT_ARMS, states: int = STATES, rounds: int = 3
 ) -> list[AnalysisBenchRow]:
     """:func:`bench_arm` for every arm."""
-    return [bench_arm(arm, states, min(5_000, states), rounds) for arm in arms]
+    return [bench_arm(arm, states, min(2_000, states), rounds) for arm in arms]
 
 
 def print_bench(arms: Sequence[str], as_json: bool, rounds: int = 3) -> int:
@@ -133,8 +135,8 @@ def print_bench(arms: Sequence[str], as_json: bool, rounds: int = 3) -> int:
             f"{r.loop_states:>12}{r.ratio:>12.1f}"
         )
     print(
-        f"\nmedians of {rows[0].rounds if rows else 0} interleaved rounds (wall clock, one BLAS "
-        "thread); the loop is timed on its first states and scaled to N"
+        f"\nmedians of {rows[0].rounds if rows else 0} interleaved rounds (CPU time of the thread, "
+        "one BLAS thread); the loop is timed on its first states and scaled to N"
     )
     return 0
 
