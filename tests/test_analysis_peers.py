@@ -280,3 +280,18 @@ def test_force_polytope_equals_pycapacity_up_to_its_rounding(
         rounded = np.linalg.pinv(J.T) @ np.round(J.T @ ours.vertices.T, 7)
         _same_vertex_set(rounded.T, theirs.vertices.T, 1e-9)
         _same_vertex_set(ours.vertices, theirs.vertices.T, 1e-5)  # the rounding, no more
+
+
+@pytest.mark.parametrize("name", ["arm3", "arm4", "arm7"])
+def test_dynamic_manipulability_from_the_peers_mass_matrix(name: str) -> None:
+    """w_d = Π σ_i(J M⁻¹): the radii of pycapacity's acceleration ellipsoid (‖τ‖ ≤ 1) with the
+    mass matrix of Robotics Toolbox's own recursive Newton–Euler, against ours from CRBA."""
+    model = _aligned_preset(name)
+    robot = _rtb_robot(model, dynamics=True)
+    for state in _states(model, 3):
+        M = robot.inertia(state.q)
+        for rows, orientation in (([0, 1], False), ([0, 1, 5], True)):
+            J = robot.jacob0(state.q)[rows]
+            radii = capacity.acceleration_ellipsoid(J, M, np.ones(model.dof)).radii
+            ours = analysis.dynamic_manipulability(state, orientation=orientation)
+            assert ours == pytest.approx(float(np.prod(radii)), rel=1e-9)
