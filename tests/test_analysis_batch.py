@@ -110,3 +110,13 @@ def test_the_benchmark_runs_on_a_small_job() -> None:
     assert row.batch_s > 0 and row.loop_s > 0 and row.ratio == row.loop_s / row.batch_s
     with pytest.raises(InputError, match="loop_states"):
         bench_arm("arm3", states=10, loop_states=20)
+
+
+def test_bench_analysis_command_refuses_unknown_arms(capsys: pytest.CaptureFixture[str]) -> None:
+    from toolkit.cli.main import main
+
+    assert main(["bench", "--analysis", "--arms", "nope"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        "error: unknown benchmark arm 'nope'; valid: arm3, arm3s, arm4, arm6, arm7 or planar<n>"
+    ]
