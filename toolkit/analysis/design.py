@@ -41,8 +41,8 @@ class DesignMeasure:
         link_lengths: (n,) l_i [m].
         mean: w̄, the mean over the reachable workspace of the best w per cell [m²].
         minimum: w_min over the inner workspace (module docstring) [m²].
-        reached_cells: |C|, cells of the grid the arm reaches.
-        inner_cells: |C_inner|.
+        reached_cells: The number of cells of the grid the arm reaches (C).
+        inner_cells: The number of those in the inner workspace (C_inner).
         samples: Configurations evaluated.
     """
 

@@ -79,7 +79,7 @@ def _bounds(
 
 
 def zonogon_vertices(generators: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    """Vertices of {centre + Σ a_j g_j : |a_j| ≤ 1}, counter-clockwise (module docstring).
+    """Vertices of {centre + Σ a_j g_j : −1 ≤ a_j ≤ 1}, counter-clockwise (module docstring).
 
     Args:
         generators: (k, 2) the half-segments g_j.

@@ -261,8 +261,8 @@ def three_link_self_motion(
         \theta_0 + \alpha_0 = \operatorname{atan2}(r_w)
             - \operatorname{atan2}(L_1 \sin\beta, L_0 + L_1 \cos\beta)
 
-    θ₁ = θ₀ + α₀ + β − α₁, and q_j = s_j (θ_j − θ_{j−1}). φ where |cos β| > 1 (the wrist
-    out of the first two links' reach) is dropped.
+    θ₁ = θ₀ + α₀ + β − α₁, and q_j = s_j (θ_j − θ_{j−1}). φ where cos β lies outside
+    [−1, 1] (the wrist out of the first two links' reach) is dropped.
 
     Returns:
         (elbow β ≥ 0, elbow β ≤ 0), each in order of φ.
