@@ -108,6 +108,7 @@ def test_the_benchmark_runs_on_a_small_job() -> None:
     row = bench_arm("arm3", states=200, loop_states=20, rounds=1)
     assert row.states == 200 and row.loop_states == 20 and row.dof == 3
     assert row.batch_s > 0 and row.loop_s > 0 and row.ratio == row.loop_s / row.batch_s
+    assert row.ratio_without_sigma == row.loop_without_sigma_s / row.batch_s
     with pytest.raises(InputError, match="loop_states"):
         bench_arm("arm3", states=10, loop_states=20)
 

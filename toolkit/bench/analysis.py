@@ -4,8 +4,9 @@ The job: tip position, tip Jacobian, Yoshikawa's w and σ_min of N = 10⁵ rando
 configurations (the inputs of a workspace map). Batched:
 :func:`~toolkit.analysis.batch.batch_kinematics` on the whole (N, n) array. Loop: per
 state ``Configuration.update(q)`` (Pinocchio forward kinematics and joint Jacobians), then
-``tip_position``, ``tip_jacobian``, ``manipulability`` and
-:func:`~toolkit.analysis.measures.min_singular_value`.
+``tip_position``, ``tip_jacobian``, ``manipulability`` and σ_min (numpy's SVD of the 2 × n
+J, as :func:`~toolkit.analysis.measures.min_singular_value` does); and the same loop
+without σ_min (tip, J and w: what :class:`Configuration` caches), the cheaper comparison.
 
 The loop is timed on its first ``loop_states`` states and scaled to N (its cost per state
 does not depend on N); the two are timed in turn in the same rounds
@@ -27,7 +28,6 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from toolkit.analysis.batch import PlanarChainGeometry, batch_kinematics
-from toolkit.analysis.measures import min_singular_value
 from toolkit.bench.evaluation import arm_model
 from toolkit.bench.timing import THREAD_CPU, interleaved
 from toolkit.errors import InputError
@@ -51,6 +51,8 @@ class AnalysisBenchRow:
         batch_s: The batch over all N states [s of CPU time].
         loop_s: The loop, scaled to N states [s of CPU time].
         ratio: loop_s / batch_s.
+        loop_without_sigma_s: The loop without σ_min, scaled to N [s of CPU time].
+        ratio_without_sigma: loop_without_sigma_s / batch_s.
         rounds: Timed rounds.
     """
 
@@ -61,6 +63,8 @@ class AnalysisBenchRow:
     batch_s: float
     loop_s: float
     ratio: float
+    loop_without_sigma_s: float
+    ratio_without_sigma: float
     rounds: int
 
     def as_dict(self) -> dict[str, object]:
@@ -84,6 +88,7 @@ def bench_arm(
     geometry = PlanarChainGeometry.from_model(model)
     state = Configuration(model, Q[0])
     sink = np.empty((loop_states, 4))
+    svd = np.linalg.svd
 
     def batch(_: int) -> object:
         return batch_kinematics(geometry, Q)
@@ -93,13 +98,23 @@ def bench_arm(
             state.update(Q[k])
             tip = state.tip_position
             J = state.tip_jacobian
-            sink[k] = (tip[0], J[0, 0], state.manipulability, min_singular_value(state))
+            sink[k] = (tip[0], J[0, 0], state.manipulability, svd(J, compute_uv=False)[-1])
+        return sink
+
+    def loop_without_sigma(_: int) -> object:
+        for k in range(loop_states):
+            state.update(Q[k])
+            tip = state.tip_position
+            J = state.tip_jacobian
+            sink[k, :3] = (tip[0], J[0, 0], state.manipulability)
         return sink
 
     with threadpool_limits(1):
-        times = interleaved({"batch": batch, "loop": loop}, rounds, THREAD_CPU, warmup=1)
+        calls = {"batch": batch, "loop": loop, "loop without σ_min": loop_without_sigma}
+        times = interleaved(calls, rounds, THREAD_CPU, warmup=1)
     batch_s = float(np.median(times["batch"]))
     loop_s = float(np.median(times["loop"])) * states / loop_states
+    without_s = float(np.median(times["loop without σ_min"])) * states / loop_states
     return AnalysisBenchRow(
         arm=arm,
         dof=model.dof,
@@ -108,6 +123,8 @@ def bench_arm(
         batch_s=batch_s,
         loop_s=loop_s,
         ratio=loop_s / batch_s,
+        loop_without_sigma_s=without_s,
+        ratio_without_sigma=without_s / batch_s,
         rounds=rounds,
     )
 
@@ -127,12 +144,12 @@ def print_bench(arms: Sequence[str], as_json: bool, rounds: int = 3) -> int:
         return 0
     print(
         f"{'arm':<10}{'n':>4}{'N':>9}{'batch [s]':>11}{'loop [s]':>10}"
-        f"{'(timed on)':>12}{'loop/batch':>12}"
+        f"{'(timed on)':>12}{'loop/batch':>12}{'without σ_min':>15}"
     )
     for r in rows:
         print(
             f"{r.arm:<10}{r.dof:>4}{r.states:>9}{r.batch_s:>11.3f}{r.loop_s:>10.2f}"
-            f"{r.loop_states:>12}{r.ratio:>12.1f}"
+            f"{r.loop_states:>12}{r.ratio:>12.1f}{r.ratio_without_sigma:>15.1f}"
         )
     print(
         f"\nmedians of {rows[0].rounds if rows else 0} interleaved rounds (CPU time of the thread, "
