@@ -174,24 +174,26 @@ def _configurations(q: npt.ArrayLike, n: int) -> np.ndarray:
 def planar_forward(
     geometry: PlanarChainGeometry, q: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(tip, φ, J) of (N, n) configurations: (N, 2), (N,), (N, 2, n) (module docstring)."""
+    """(tip, φ, J) of (N, n) configurations: (N, 2), (N,), (N, 2, n) (module docstring).
+
+    In complex numbers (x + i y): R(θ) v = e^{iθ} v and R₉₀° v = i v.
+    """
     theta = np.cumsum(q * geometry.senses, axis=1)  # (N, n) θ_j
-    cos, sin = np.cos(theta), np.sin(theta)
-    local = geometry.offsets[None, :, :] + q[:, :, None] * geometry.axes[None, :, :]
-    steps = np.stack(
-        [cos * local[..., 0] - sin * local[..., 1], sin * local[..., 0] + cos * local[..., 1]],
-        axis=-1,
-    )  # (N, n, 2) R(θ_j)(d_j + q_j a_j)
-    origins = geometry.origins[0] + np.concatenate(
-        [np.zeros((q.shape[0], 1, 2)), np.cumsum(steps[:, :-1], axis=1)], axis=1
-    )  # (N, n, 2) o_j
-    tip = origins[:, -1] + steps[:, -1]
-    arm = tip[:, None, :] - origins
-    revolute_columns = geometry.senses[None, :, None] * np.stack([-arm[..., 1], arm[..., 0]], -1)
-    a = geometry.axes
-    prismatic_columns = np.stack([cos * a[:, 0] - sin * a[:, 1], sin * a[:, 0] + cos * a[:, 1]], -1)
-    columns = np.where(geometry.revolute[None, :, None], revolute_columns, prismatic_columns)
-    return tip, theta[:, -1], np.ascontiguousarray(columns.transpose(0, 2, 1))
+    turn = np.exp(1j * theta)  # e^{iθ_j}
+    offsets = geometry.offsets[:, 0] + 1j * geometry.offsets[:, 1]
+    axes = geometry.axes[:, 0] + 1j * geometry.axes[:, 1]
+    revolute = bool(np.all(geometry.revolute))
+    local = offsets if revolute else offsets + q * axes  # d_j + q_j a_j
+    steps = turn * local  # (N, n) e^{iθ_j}(d_j + q_j a_j)
+    reached = np.cumsum(steps, axis=1)  # o_{j+1} − o_0
+    base = geometry.origins[0, 0] + 1j * geometry.origins[0, 1]
+    arm = reached[:, -1:] - reached + steps  # p − o_j
+    columns = (1j * geometry.senses) * arm  # s_j i (p − o_j)
+    if not revolute:
+        columns = np.where(geometry.revolute, columns, turn * axes)
+    tip = base + reached[:, -1]
+    J = np.stack([columns.real, columns.imag], axis=1)
+    return np.column_stack([tip.real, tip.imag]), theta[:, -1], J
 
 
 def planar_singular_values(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
