@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -30,11 +31,19 @@ def export_view(
     title: str | None = None,
 ) -> Path:
     """Write a static HTML view of ``model`` at ``q`` [rad] among ``obstacles``."""
+    configuration = model.neutral() if q is None else np.asarray(q, dtype=float)
+    return write_html(view_commands(model, configuration, obstacles), title or model.name, path)
+
+
+def view_commands(
+    model: PlanarModel, q: np.ndarray, obstacles: Sequence[Obstacle] = ()
+) -> list[dict[str, Any]]:
+    """The meshcat commands of ``model`` at ``q`` [rad] among ``obstacles``, with a camera."""
     builder = SceneBuilder(model)
-    builder.add_arm(model.neutral() if q is None else np.asarray(q, dtype=float))
+    builder.add_arm(q)
     builder.add_obstacles(obstacles)
     builder.add_camera()
-    return write_html(builder.commands, title or model.name, path)
+    return builder.commands
 
 
 def export_animation(
@@ -52,6 +61,21 @@ def export_animation(
     every shipped scenario's file stays small whatever its duration. The page opened as
     ``animation.html#t=2.5`` shows the frame at playback time 2.5 s (of ``seconds``), paused.
     """
+    commands = animation_commands(model, result, obstacles, seconds, fps)
+    return write_html(commands, title or model.name, path)
+
+
+def animation_commands(
+    model: PlanarModel,
+    result: SimulationResult,
+    obstacles: Sequence[Obstacle] = (),
+    seconds: float = PLAYBACK_SECONDS,
+    fps: int = FRAME_RATE,
+) -> list[dict[str, Any]]:
+    """The meshcat commands of a run: the arm, obstacles, both tip paths, the animation.
+
+    The run is resampled to ``seconds × fps`` frames (at most one per recorded sample).
+    """
     builder = SceneBuilder(model)
     builder.add_arm(result.q[0])
     builder.add_obstacles(obstacles)
@@ -64,4 +88,4 @@ def export_animation(
     )
     builder.add_animation(configurations, fps)
     builder.add_camera()
-    return write_html(builder.commands, title or model.name, path)
+    return builder.commands
