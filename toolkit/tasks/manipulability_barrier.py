@@ -1,0 +1,65 @@
+r"""Yoshikawa's manipulability kept above a floor, as an inequality of the hierarchical QP.
+
+With w = √det(J Jᵀ) of the tip (eq. 5.16 of the thesis) and its analytic gradient ∂w/∂q
+(:attr:`~toolkit.kinematics.Configuration.manipulability_gradient`), the first-order barrier
+ẇ ≥ −γ (w − w_min) [Ames et al. 2019, control barrier functions] is the velocity row
+
+.. math:: -\frac{\partial w}{\partial q}\,\dot q \le \gamma\,(w - w_{\min})
+
+Above the floor it lets w fall at most exponentially towards w_min; below it (a start
+closer to a singularity than w_min) the row asks w to rise at rate γ (w_min − w), and the
+hierarchical QP meets it as closely as it can, relaxing every lower level (the tip) first.
+
+Velocity level only: at acceleration level the barrier would need q̇ᵀ (∂²w/∂q²) q̇, which
+the toolkit does not compute; asking for acceleration rows raises an :class:`InputError`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from toolkit.errors import InputError
+
+if TYPE_CHECKING:
+    from toolkit.kinematics.configuration import Configuration
+
+
+def _check(value: float, what: str, positive: bool) -> float:
+    value = float(value)
+    if not np.isfinite(value) or value < 0.0 or (positive and value == 0.0):
+        bound = "> 0" if positive else ">= 0"
+        raise InputError(f"manipulability barrier {what} must be finite and {bound}, got {value!r}")
+    return value
+
+
+class ManipulabilityBarrier:
+    """w ≥ w_min held by the first-order barrier ẇ ≥ −γ (w − w_min) (module docstring).
+
+    Args:
+        w_min: The floor of Yoshikawa's w [m²] (the tip's w has units of length²).
+        gamma: γ, the barrier's rate [1/time unit].
+        name: Constraint name.
+    """
+
+    def __init__(self, w_min: float, gamma: float = 5.0, name: str = "manipulability") -> None:
+        self.w_min = _check(w_min, "w_min", positive=False)
+        self.gamma = _check(gamma, "gamma", positive=True)
+        self.name = name
+
+    def velocity_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """One row: −∂w/∂q q̇ ≤ γ (w − w_min)."""
+        G = -np.asarray(state.manipulability_gradient, dtype=float).reshape(1, -1)
+        return G, np.array([self.gamma * (state.manipulability - self.w_min)])
+
+    def acceleration_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Not available (the second-order barrier needs ∂²w/∂q²).
+
+        Raises:
+            InputError: Always.
+        """
+        raise InputError(
+            f"the manipulability barrier '{self.name}' works at velocity level only "
+            "(its acceleration rows would need the Hessian of w)"
+        )
