@@ -41,7 +41,7 @@ class InlineView:
     height: int = DEFAULT_HEIGHT
 
     def iframe(self) -> str:
-        """The ``<iframe srcdoc=...>`` element holding :attr:`page` (scripts allowed, nothing else)."""
+        """The ``<iframe srcdoc=...>`` holding :attr:`page` (scripts allowed, nothing else)."""
         return (
             f'<iframe srcdoc="{html.escape(self.page, quote=True)}" sandbox="allow-scripts" '
             f'style="width: 100%; height: {self.height}px; border: 0;"></iframe>'
