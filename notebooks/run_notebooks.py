@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -37,6 +38,12 @@ def execute(path: Path, timeout: int = 600, out: Path | None = None) -> nbformat
     return notebook
 
 
+def _kernel_cpu() -> float:
+    """CPU time [s] of the finished child processes (each notebook's kernel, once it exits)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def main(argv: list[str] | None = None) -> int:
     """Execute the notebooks given; with --html, write DIR/<name>.html for each."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -44,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--html", type=Path, help="folder for HTML copies")
     args = parser.parse_args(argv)
     for path in args.notebooks:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _kernel_cpu()
         notebook = execute(path)
         if args.html is not None:
             from nbconvert import HTMLExporter
@@ -55,7 +62,11 @@ def main(argv: list[str] | None = None) -> int:
             temporary = target.with_suffix(".html.tmp")
             temporary.write_text(body, encoding="utf-8")
             temporary.replace(target)
-        print(f"{path.name}: ok in {time.perf_counter() - start:.1f} s", flush=True)
+        print(
+            f"{path.name}: ok in {time.perf_counter() - start:.1f} s "
+            f"(kernel CPU {_kernel_cpu() - cpu:.1f} s)",
+            flush=True,
+        )
     return 0
 
 

@@ -7,7 +7,8 @@ cannot be a result:
 
 - a reference: ``Eq. (5.16)``, ``(4.18)``, ``Fig. 5.14``, ``Tables 3.1–3.4``, ``section 5.3``,
   ``chapter 3``, a citation year (``Yoshikawa 1985``, ``[Chiaverini 1997]``);
-- an index or exponent inside math: ``$J_1$``, ``$M^{-1}$``, ``$\\sigma_{min}$``;
+- an index or exponent inside math: ``$J_1$``, ``$M^{-1}$``, ``$\\sigma_{min}$`` (a power of
+  ten, ``$10^{-9}$``, is a number: 1e-9);
 - a parameter of the question, which must then appear as the same number in the notebook's
   code (``n = 20`` in the prose and ``20`` in a code cell): the code, not the prose, decides it.
 
@@ -36,6 +37,8 @@ _EQUATION = re.compile(r"\(\d+\.\d+[a-z]?\)")
 _CITATION = re.compile(r"[A-Z][\w-]+(?:[–-][A-Z]\w+)?(?: et al\.)?,? (?:19|20)\d\d")
 #: Inline and display math.
 _MATH = re.compile(r"\$\$.+?\$\$|\$[^$]+\$", re.DOTALL)
+#: A power of ten in math: 10^{-9}, 10^3 (read as the number it is, 1e-9, 1e3).
+_POWER = re.compile(r"10\^\{?([-+]?\d+)\}?")
 #: Subscripts and superscripts in math: _1, _{12}, ^2, ^{-1}, ^T.
 _INDEX = re.compile(r"[_^](?:\{[^{}]*\}|-?\d)")
 #: Superscript digits and signs, as typed in prose (10⁻⁸).
@@ -57,14 +60,14 @@ def _value(numeral: str) -> float:
 def code_numbers(source: str) -> set[float]:
     """Every number written in ``source`` (Python): its literals, as values."""
     found = set()
-    for numeral in re.findall(r"(?<![\w.])\d+(?:\.\d+)?(?:[eE][-+]?\d+)?", source):
-        found.add(float(numeral))
+    for numeral in re.findall(r"(?<![\w.])\d[\d_]*(?:\.\d[\d_]*)?(?:[eE][-+]?\d+)?", source):
+        found.add(float(numeral.replace("_", "")))
     return found
 
 
 def prose_numerals(markdown: str) -> list[str]:
     """The numerals of ``markdown`` outside references, citations and math indices."""
-    text = _MATH.sub(lambda m: _INDEX.sub(" ", m.group(0)), markdown)
+    text = _MATH.sub(lambda m: _INDEX.sub(" ", _POWER.sub(r" 1e\1 ", m.group(0))), markdown)
     text = _REFERENCE.sub(" ", text)
     text = _EQUATION.sub(" ", text)
     text = _CITATION.sub(" ", text)

@@ -45,3 +45,8 @@ def test_a_parameter_counts_only_as_the_number_the_code_writes() -> None:
     assert stale_numbers(_notebook("held within 10⁻⁹ m over 200 steps", code)) == []
     assert stale_numbers(_notebook("held within 10⁻⁸ m", code)) == [(0, "10⁻⁸")]
     assert stale_numbers(_notebook("after 2000 steps", code)) == [(0, "2000")]
+    # Powers of ten in math are numbers too, and a literal's underscores are only grouping.
+    assert stale_numbers(_notebook("within $10^{-9}$ m", code)) == []
+    assert stale_numbers(_notebook("within $10^{-8}$ m", code)) == [(0, "1e-8")]
+    assert stale_numbers(_notebook("with 100000 samples", "SAMPLES = 100_000")) == []
+    assert stale_numbers(_notebook("with 10 samples", "SAMPLES = 100_000")) == [(0, "10")]
