@@ -47,6 +47,7 @@ def _write_executed(notebook: nbformat.NotebookNode, name: str) -> Path:
     try:
         with os.fdopen(handle, "w", encoding="utf-8") as stream:
             nbformat.write(notebook, stream)
+        os.chmod(temporary, 0o644)  # readable like any other output (mkstemp makes it 0600)
         os.replace(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
