@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import nbformat
@@ -82,6 +83,17 @@ def test_prose_holds_no_number_the_code_did_not_write(path: Path) -> None:
     assert stale_numbers(notebook) == []
     code = "\n".join(c.source for c in notebook.cells if c.cell_type == "code")
     assert "Markdown(" in code and "assert " in code  # conclusions generated, and asserted
+
+
+@pytest.mark.parametrize("path", PATHS, ids=lambda p: p.stem)
+def test_code_cells_compile_without_warnings(path: Path) -> None:
+    """An invalid escape in a generated conclusion (``\\tau`` written ``\\t``) is caught here."""
+    notebook = nbformat.read(path, as_version=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for index, cell in enumerate(notebook.cells):
+            if cell.cell_type == "code":
+                compile(cell.source, f"{path.name}, cell {index}", "exec")
 
 
 def test_seven_studies_are_shipped_without_outputs() -> None:
