@@ -44,6 +44,10 @@ EPA_TOLERANCE = 1e-8
 _IMPLAUSIBLE = 1e3
 #: Largest out-of-plane component of a normal that is still in the plane.
 _IN_PLANE = 1e-3
+#: Most obstacles in one scene. Every step computes links × obstacles distances (about
+#: 0.1 ms each, :data:`~toolkit.scenarios.budget.SECONDS_PER_PAIR`); the shipped scenarios
+#: use at most 3, the tests a few dozen.
+MAX_OBSTACLES = 1000
 
 LOGGER = logging.getLogger(__name__)
 
@@ -159,6 +163,11 @@ class CollisionScene:
         obstacles: Sequence[Obstacle],
         link_radius: float = DEFAULT_LINK_RADIUS,
     ) -> None:
+        if len(obstacles) > MAX_OBSTACLES:
+            raise InputError(
+                f"{len(obstacles)} obstacles; a scene holds at most {MAX_OBSTACLES} (every "
+                "step computes the distance of every link to every obstacle)"
+            )
         names = [o.name for o in obstacles]
         if len(set(names)) != len(names):
             raise InputError(f"obstacle names must be unique, got {names}")
@@ -182,12 +191,20 @@ class CollisionScene:
                 )
             )
         frame_axes = np.column_stack([plane.basis, plane.normal])
+        # Joint origins offset along the normal keep their offsets at every q (the joints
+        # turn about it and slide in the plane): the prisms are centred on them and span them.
+        frames = model.chain.joint_frames_at_zero()
+        tip = (frames[-1] @ model.chain.tip_placement)[:3, 3]
+        origins = [*(frame[:3, 3] for frame in frames), tip]
+        heights = [float(point @ plane.normal) for point in origins]
+        low, high = min(heights), max(heights)
         obstacle_ids = []
         for obstacle in self.obstacles:
-            shape, center, angle = obstacle.coal_shape()
+            shape, center, angle = obstacle.coal_shape(span=high - low)
             c, s = np.cos(angle), np.sin(angle)
             rotation = frame_axes @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            placement = pin.SE3(rotation, plane.to_world(center))
+            offset = 0.5 * (low + high) * plane.normal
+            placement = pin.SE3(rotation, plane.to_world(center) + offset)
             obstacle_ids.append(
                 self.geometry_model.addGeometryObject(
                     pin.GeometryObject(f"obstacle_{obstacle.name}", 0, 0, placement, shape)

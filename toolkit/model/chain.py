@@ -269,6 +269,30 @@ def _warn_welded_inertials(tree: UrdfTree, moving_links: set[str]) -> None:
         warnings.warn(text, InertialWarning, stacklevel=4)
 
 
+def _check_last_body_turns(
+    joint: UrdfJoint, mass: float, com: np.ndarray, inertia: np.ndarray, source: str
+) -> None:
+    """Refuse a last revolute body with no inertia about its axis (M(q) would be singular).
+
+    Its inertia about the joint axis a, ``aᵀ I a + m (|c|² − (a·c)²)``, is the last
+    diagonal entry of M(q) at every q; a point mass on the axis makes it zero.
+
+    Raises:
+        InertialError: Naming the joint.
+    """
+    if joint.type == "prismatic":
+        return
+    axis = joint.axis
+    about_axis = float(axis @ inertia @ axis) + mass * float(com @ com - (axis @ com) ** 2)
+    if about_axis <= 1e-15 * mass:  # [kg m²]; zero up to rounding
+        raise InertialError(
+            f"the body moved by the last joint '{joint.name}' has no inertia about its axis "
+            f"({about_axis:.3g} kg m²: a point mass on the axis); the mass matrix would be "
+            "singular",
+            source,
+        )
+
+
 def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
     """Extract the serial chain root → tip of ``tree``.
 
@@ -356,6 +380,7 @@ def build_chain(tree: UrdfTree, tip: str | None = None) -> KinematicChain:
         coms.append(com)
         inertias.append(inertia)
     _warn_welded_inertials(tree, moving_links)
+    _check_last_body_turns(movable[-1], masses[-1], coms[-1], inertias[-1], tree.source)
 
     return KinematicChain(
         root_link=root,

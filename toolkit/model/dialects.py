@@ -4,8 +4,10 @@ URDF has one specification and several readers: urdfdom (ROS, and Pinocchio behi
 Drake and Bullet each accept files the others refuse. The loader reads a file as its
 author's reader would, hands Pinocchio a normalised description that urdfdom accepts
 (:mod:`toolkit.model.normalise`), and says in one :class:`DialectWarning` what it assumed.
-:data:`DIALECTS` lists every such normalisation; it is also the table in the README
-(``tests/test_dialects.py`` checks that the two agree).
+:data:`DIALECTS` lists every such normalisation; it is also the table of
+``docs/howto/inputs-and-limits.md`` (``tests/test_dialects.py`` checks that the two agree).
+What is refused rather than read another way (Drake's ``<loop_joint>``, ``drake:joint``)
+is listed there too.
 """
 
 from __future__ import annotations
@@ -78,6 +80,13 @@ DIALECTS: tuple[Dialect, ...] = (
         "unlimited, as Drake reads it (urdfdom reads 0 and 0: a joint that cannot move)",
     ),
     Dialect(
+        "one_bound",
+        "Drake",
+        "a revolute or prismatic `<limit>` with `lower` or `upper` but not both",
+        "unbounded on the missing side, as Drake reads it (urdfdom reads the missing "
+        'bound as 0: `lower="0"` alone would freeze the joint at 0 from above)',
+    ),
+    Dialect(
         "inverted_limit",
         "Bullet",
         "`<limit>` with lower > upper",
@@ -104,6 +113,13 @@ DIALECTS: tuple[Dialect, ...] = (
         "triangle inequality) on a link welded to the base",
         "ignored, with an `InertialWarning`: such a link never moves, so it never "
         "enters the dynamics (on a moving link it is refused)",
+    ),
+    Dialect(
+        "point_mass",
+        "Drake",
+        "an `<inertial>` with a `<mass>` and no `<inertia>`",
+        "a point mass at the `<origin>` (zero inertia about the centre of mass), as Drake "
+        "reads it; urdfdom refuses the file",
     ),
     Dialect(
         "capsule",
@@ -148,7 +164,7 @@ DIALECTS: tuple[Dialect, ...] = (
 
 
 def markdown_table() -> str:
-    """:data:`DIALECTS` as the README's Markdown table."""
+    """:data:`DIALECTS` as a Markdown table (the one of ``docs/howto/inputs-and-limits.md``)."""
     lines = [
         "| file has | written for | read as |",
         "| --- | --- | --- |",

@@ -129,7 +129,10 @@ def _warn_missing_geometry(plan: GeometryPlan, source: str) -> None:
 def _warn_dialect(tree: UrdfTree) -> None:
     """One warning saying what the normalisation assumed (nothing when it assumed nothing)."""
     if tree.notes:
-        text = f"{tree.source}: {'; '.join(tree.notes)} (see the README's table of dialects)"
+        text = (
+            f"{tree.source}: {'; '.join(tree.notes)} "
+            "(see the table of URDF dialects in docs/howto/inputs-and-limits.md)"
+        )
         LOGGER.info(text)
         warnings.warn(text, DialectWarning, stacklevel=3)
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from xml.etree import ElementTree
 
-from toolkit.errors import UnsupportedJointError, UrdfSyntaxError
+from toolkit.errors import ChainError, UnsupportedJointError, UrdfSyntaxError
 from toolkit.model.xml_numbers import number
 
 #: Limit written into Pinocchio's model for an unlimited joint [rad or m].
@@ -25,6 +25,7 @@ MAX_XML_DEPTH = 100
 
 _JOINT_CHILDREN_UNUSED = ("dynamics", "calibration", "safety_controller")
 _ROBOT_CHILDREN_UNUSED = ("transmission", "gazebo")
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
 
 @dataclass
@@ -36,11 +37,17 @@ class Normalised:
         notes: One phrase per assumption, for the :class:`DialectWarning`.
         unlimited: Movable joints read without limits (continuous, no ``<limit>``,
             lower > upper).
+        open_lower: Joints whose ``<limit>`` gives an upper bound and no lower one (read
+            as lower = −∞, as Drake reads it).
+        open_upper: Joints whose ``<limit>`` gives a lower bound and no upper one (read
+            as upper = +∞).
     """
 
     root: ElementTree.Element
     notes: list[str] = field(default_factory=list)
     unlimited: set[str] = field(default_factory=set)
+    open_lower: set[str] = field(default_factory=set)
+    open_upper: set[str] = field(default_factory=set)
 
 
 def _joints(items: list[str]) -> str:
@@ -94,6 +101,8 @@ def _strip_namespaces(result: Normalised, source: str) -> None:
                 element.remove(child)
                 continue
             uri, local = _local(child.tag)
+            if element is root and local == "loop_joint":
+                _refuse_loop(child, source)
             if uri is not None and uri != default:
                 if element is root and local == "joint":
                     raise UnsupportedJointError(
@@ -109,6 +118,27 @@ def _strip_namespaces(result: Normalised, source: str) -> None:
             for key in [k for k in child.attrib if k.startswith("{")]:
                 del child.attrib[key]
             stack.append(child)
+
+
+def _refuse_loop(element: ElementTree.Element, source: str) -> None:
+    """Refuse a ``<loop_joint>`` (Drake's closed chains): dropping it would open the loop.
+
+    Raises:
+        ChainError: Naming the loop joint and the links it connects.
+    """
+    ends = {
+        _local(child.tag)[1]: child.get("link")
+        for child in element
+        if isinstance(child.tag, str) and _local(child.tag)[1] in ("parent", "child")
+    }
+    links = [repr(ends[tag]) for tag in ("parent", "child") if ends.get(tag)]
+    between = f" between links {' and '.join(links)}" if links else ""
+    raise ChainError(
+        f"<loop_joint> '{element.get('name')}'{between} closes a kinematic loop; the toolkit "
+        "models serial chains only (a loop read as an open chain would have the wrong "
+        "kinematics and dynamics)",
+        source,
+    )
 
 
 def _drop_unused(root: ElementTree.Element) -> None:
@@ -136,7 +166,7 @@ def _implicit_world(result: Normalised) -> None:
 
 
 def _limits(result: Normalised, source: str) -> None:
-    missing, no_bounds, inverted, no_effort = [], [], [], []
+    missing, no_bounds, one_bound, inverted, no_effort = [], [], [], [], []
     for joint in result.root.findall("joint"):
         name = joint.get("name") or "?"
         kind = joint.get("type")
@@ -155,6 +185,15 @@ def _limits(result: Normalised, source: str) -> None:
                 if kind != "continuous":
                     no_bounds.append(name)
                     unlimited = True
+            elif kind != "continuous" and None in (limit.get("lower"), limit.get("upper")):
+                # Drake reads the missing bound as unbounded; urdfdom reads it as 0
+                side, other = (
+                    ("lower", "upper") if limit.get("lower") is None else ("upper", "lower")
+                )
+                given = number(limit.get(other), f"{where} <limit> {other}", source)
+                one_bound.append(f"{name} (no {side}, {other} = {given:g})")
+                (result.open_lower if side == "lower" else result.open_upper).add(name)
+                limit.set(side, repr(-UNBOUNDED if side == "lower" else UNBOUNDED))
             else:
                 lower = number(limit.get("lower", "0"), f"{where} <limit> lower", source)
                 upper = number(limit.get("upper", "0"), f"{where} <limit> upper", source)
@@ -183,10 +222,33 @@ def _limits(result: Normalised, source: str) -> None:
             f"{_joints(no_bounds)} with a <limit> without lower and upper read as unlimited "
             "(urdfdom would freeze them at 0)"
         )
+    if one_bound:
+        result.notes.append(
+            f"{_joints(one_bound)} with one bound of <limit> read as unbounded on the other "
+            "side (as Drake reads it; urdfdom would read 0)"
+        )
     if inverted:
         result.notes.append(f"{_joints(inverted)} with lower > upper read as unlimited")
     if no_effort:
         result.notes.append(f"{_joints(no_effort)} without effort or velocity read as 0")
+
+
+def _point_masses(result: Normalised) -> None:
+    """An ``<inertial>`` with a ``<mass>`` and no ``<inertia>``: a point mass (Drake)."""
+    points = []
+    for link in result.root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is not None and inertial.find("mass") is not None:
+            if inertial.find("inertia") is None:
+                ElementTree.SubElement(inertial, "inertia", {key: "0" for key in _INERTIA_KEYS})
+                points.append(link.get("name") or "?")
+    if points:
+        shown = ", ".join(f"'{name}'" for name in points[:5])
+        more = f" and {len(points) - 5} more" if len(points) > 5 else ""
+        result.notes.append(
+            f"link{'s' if len(points) > 1 else ''} {shown}{more} with a <mass> and no "
+            "<inertia> read as point masses (zero inertia about the centre of mass)"
+        )
 
 
 def normalise(root: ElementTree.Element, source: str) -> Normalised:
@@ -205,4 +267,5 @@ def normalise(root: ElementTree.Element, source: str) -> Normalised:
         _drop_unused(root)
         _implicit_world(result)
         _limits(result, source)
+        _point_masses(result)
     return result

@@ -83,8 +83,36 @@ class PlanarModel:
 
     @property
     def link_lengths(self) -> np.ndarray:
-        """In-plane distance from each joint to the next (to the tip for the last) [m]."""
-        return np.linalg.norm(self.chain.distal_points, axis=1)
+        """In-plane distance from each joint to the next (to the tip for the last) [m].
+
+        Offsets along the plane normal (a joint origin lifted out of the plane) do not
+        count: they never move the tip within the plane.
+        """
+        frames = self.chain.joint_frames_at_zero()
+        lengths = []
+        for frame, distal in zip(frames, self.chain.distal_points, strict=True):
+            normal = frame[:3, :3].T @ self.plane.normal  # constant: joints turn about it
+            lengths.append(float(np.linalg.norm(distal - float(distal @ normal) * normal)))
+        return np.array(lengths)
+
+    @property
+    def base_position(self) -> np.ndarray:
+        """In-plane position (e1, e2) of the first joint [m]: the centre of the reach."""
+        return self.plane.to_plane(self.chain.placements[0][:3, 3])
+
+    @property
+    def reach(self) -> float:
+        """An upper bound on the in-plane distance from :attr:`base_position` to the tip [m].
+
+        The sum of the in-plane link lengths, plus each prismatic joint's largest travel
+        (``inf`` when a prismatic joint is unbounded).
+        """
+        travel = [
+            max(abs(float(self.chain.lower[i])), abs(float(self.chain.upper[i])))
+            for i, kind in enumerate(self.chain.joint_types)
+            if kind == "prismatic"
+        ]
+        return float(np.sum(self.link_lengths)) + float(np.sum(travel))
 
     @property
     def gravity(self) -> np.ndarray:

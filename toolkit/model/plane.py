@@ -13,7 +13,7 @@ import numpy as np
 from toolkit.errors import NotPlanarError
 from toolkit.model.chain import PARALLEL_TOLERANCE, KinematicChain, format_vector
 
-__all__ = ["PARALLEL_TOLERANCE", "Plane", "find_plane", "in_plane_basis"]
+__all__ = ["PARALLEL_TOLERANCE", "Plane", "find_plane", "in_plane_basis", "rail_normal"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,20 @@ def in_plane_basis(normal: np.ndarray) -> np.ndarray:
     return np.column_stack([e1, e2])
 
 
+def rail_normal(axis: np.ndarray) -> np.ndarray:
+    """The plane normal chosen for a chain whose joints all slide along one ``axis``.
+
+    Such a chain (a cart on a rail) moves along a line, which lies in many planes: the
+    normal is the world axis z, then y, then x, most nearly perpendicular to ``axis``,
+    made perpendicular to it. A rail along x or y moves in the x-y plane (normal z).
+    """
+    a = axis / np.linalg.norm(axis)
+    world = np.eye(3)[[2, 1, 0]]
+    best = world[int(np.argmin(np.round(np.abs(world @ a), 12)))]
+    normal = best - float(best @ a) * a
+    return normal / np.linalg.norm(normal)
+
+
 def _parallel(a: np.ndarray, b: np.ndarray) -> bool:
     return float(np.linalg.norm(np.cross(a, b))) < PARALLEL_TOLERANCE
 
@@ -64,8 +78,9 @@ def find_plane(chain: KinematicChain, source: str = "<string>") -> Plane:
     """Find the plane of motion of ``chain``.
 
     Raises:
-        NotPlanarError: Revolute axes that are not parallel, a prismatic axis that is not
-            in the plane, or prismatic joints alone that do not span a plane.
+        NotPlanarError: Revolute axes that are not parallel, or a prismatic axis that is
+            not in the plane. Prismatic joints alone that all slide along one line lie in
+            the plane of :func:`rail_normal`.
     """
     frames = chain.joint_frames_at_zero()
     axes = [frames[i][:3, :3] @ chain.axes[i] for i in range(chain.dof)]
@@ -89,14 +104,12 @@ def find_plane(chain: KinematicChain, source: str = "<string>") -> Plane:
             for k in prismatic
             if k > i and not _parallel(axes[i], axes[k])
         ]
-        if not spanning:
-            raise NotPlanarError(
-                "the chain has no revolute joint and its prismatic axes do not span a plane",
-                source,
-            )
-        i, k = spanning[0]
-        normal = np.cross(axes[i], axes[k])
-        normal /= np.linalg.norm(normal)
+        if spanning:
+            i, k = spanning[0]
+            normal = np.cross(axes[i], axes[k])
+            normal /= np.linalg.norm(normal)
+        else:
+            normal = rail_normal(axes[prismatic[0]])
     for i in prismatic:
         if abs(float(normal @ axes[i])) > PARALLEL_TOLERANCE:
             raise NotPlanarError(

@@ -17,7 +17,7 @@ import numpy as np
 
 from toolkit.errors import InertialError, UnsupportedJointError, UrdfSyntaxError
 from toolkit.io_utils import read_input_bytes
-from toolkit.model.normalise import normalise
+from toolkit.model.normalise import Normalised, normalise
 from toolkit.model.xml_numbers import (
     MAX_INERTIA,
     MAX_LENGTH,
@@ -202,7 +202,7 @@ def _inertial(element: ElementTree.Element, link: str, source: str) -> Inertial:
     )
 
 
-def _joint(element: ElementTree.Element, source: str, unlimited: set[str]) -> UrdfJoint:
+def _joint(element: ElementTree.Element, source: str, normalised: Normalised) -> UrdfJoint:
     name = element.get("name")
     if not name:
         raise UrdfSyntaxError("a <joint> has no name", source)
@@ -233,10 +233,12 @@ def _joint(element: ElementTree.Element, source: str, unlimited: set[str]) -> Ur
     )
     lower, upper = -np.inf, np.inf
     limit = element.find("limit")
-    if kind in ("revolute", "prismatic") and name not in unlimited and limit is not None:
+    if kind in ("revolute", "prismatic") and name not in normalised.unlimited and limit is not None:
         # normalise() gave every movable joint a <limit> and checked its numbers
-        lower = number(limit.get("lower", "0"), f"{where} <limit> lower", source)
-        upper = number(limit.get("upper", "0"), f"{where} <limit> upper", source)
+        if name not in normalised.open_lower:
+            lower = number(limit.get("lower", "0"), f"{where} <limit> lower", source)
+        if name not in normalised.open_upper:
+            upper = number(limit.get("upper", "0"), f"{where} <limit> upper", source)
     mimic_master, mimic_offset = None, 0.0
     mimic = element.find("mimic")
     if mimic is not None and kind != "fixed":
@@ -312,7 +314,7 @@ def parse_urdf(path_or_xml: str | Path) -> UrdfTree:
     joints: dict[str, UrdfJoint] = {}
     children: set[str] = set()
     for element in root.findall("joint"):
-        joint = _joint(element, source, normalised.unlimited)
+        joint = _joint(element, source, normalised)
         if joint.name in joints:
             raise UrdfSyntaxError(f"joint '{joint.name}' is defined twice", source)
         for end in (joint.parent, joint.child):

@@ -17,24 +17,55 @@ import numpy.typing as npt
 
 from toolkit.errors import InputError
 
-#: Height of every obstacle prism along the plane normal [m]; far taller than any
-#: in-plane size, so that penetration is always resolved in the plane.
+#: Least height of every obstacle prism along the plane normal [m]; an obstacle larger in
+#: the plane gets a prism :data:`PRISM_ASPECT` times as tall as its size, so that
+#: penetration is always resolved in the plane.
 PRISM_HEIGHT = 50.0
+#: Height of a prism over the obstacle's largest in-plane size (when above PRISM_HEIGHT).
+PRISM_ASPECT = 10.0
+#: Largest |coordinate| or size of an obstacle [m] (as a URDF's lengths): beyond it the
+#: distances and their squares leave the range coal computes reliably.
+MAX_COORDINATE = 1.0e6
+#: Most vertices of a polygon. coal's convex hull of the prism takes 0.02 s for 100
+#: vertices, 0.4 s for 1000 and 2.2 s for 2000 (22 s for 10⁴, without reacting to SIGTERM),
+#: measured on a shared 2-core machine; the shipped scenarios use at most a few.
+MAX_POLYGON_VERTICES = 1000
+
+
+def prism_height(size: float, span: float = 0.0) -> float:
+    """Height of the prism of an obstacle whose largest in-plane size is ``size`` [m].
+
+    ``span`` is how far apart the arm's links lie along the plane normal [m] (joint origins
+    offset out of the plane): the prism is that much taller, so every link meets it.
+    """
+    return max(PRISM_HEIGHT, PRISM_ASPECT * float(size)) + float(span)
 
 
 def _point(values: npt.ArrayLike, what: str) -> np.ndarray:
-    array = np.array(values, dtype=float).reshape(-1)
+    try:
+        array = np.array(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"{what} must be two finite numbers (plane coordinates) [m], got {values!r}"
+        ) from None
     if array.shape != (2,) or not np.all(np.isfinite(array)):
         raise InputError(
             f"{what} must be two finite numbers (plane coordinates) [m], got {values!r}"
         )
+    if np.any(np.abs(array) > MAX_COORDINATE):
+        raise InputError(f"{what} must lie within ±{MAX_COORDINATE:g} m, got {array.tolist()}")
     return array
 
 
 def _positive(value: float, what: str) -> float:
-    value = float(value)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} must be a positive finite length [m], got {value!r}") from None
     if not (math.isfinite(value) and value > 0.0):
         raise InputError(f"{what} must be a positive finite length [m], got {value!r}")
+    if value > MAX_COORDINATE:
+        raise InputError(f"{what} must be at most {MAX_COORDINATE:g} m, got {value!r}")
     return value
 
 
@@ -58,8 +89,15 @@ class Rectangle:
         for value in size:
             _positive(value, f"obstacle '{self.name}' size")
         object.__setattr__(self, "size", size)
-        if not math.isfinite(self.angle):
-            raise InputError(f"obstacle '{self.name}' angle must be finite [rad]")
+        try:
+            angle = float(self.angle)
+        except (TypeError, ValueError):
+            angle = math.nan
+        if not math.isfinite(angle):
+            raise InputError(
+                f"obstacle '{self.name}' angle must be finite [rad], got {self.angle!r}"
+            )
+        object.__setattr__(self, "angle", angle)
 
     @property
     def rotation(self) -> np.ndarray:
@@ -73,10 +111,14 @@ class Rectangle:
         corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * half
         return corners @ self.rotation.T + self.center
 
-    def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
+    def coal_shape(self, span: float = 0.0) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
         """The prism, its centre and its in-plane rotation angle [rad]."""
         return (
-            coal.Box(float(self.size[0]), float(self.size[1]), PRISM_HEIGHT),
+            coal.Box(
+                float(self.size[0]),
+                float(self.size[1]),
+                prism_height(float(np.max(self.size)), span),
+            ),
             self.center,
             self.angle,
         )
@@ -105,14 +147,14 @@ class Circle:
         t = np.linspace(0.0, 2.0 * math.pi, count, endpoint=False)
         return self.center + self.radius * np.column_stack([np.cos(t), np.sin(t)])
 
-    def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
+    def coal_shape(self, span: float = 0.0) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
         """A capsule along the normal (its cross-section in the plane is the disc).
 
         coal computes capsule–capsule distances in closed form, penetration included,
         where a cylinder would go through GJK/EPA, whose penetration depth on curved
         shapes is unreliable at tight tolerances.
         """
-        return coal.Capsule(self.radius, PRISM_HEIGHT), self.center, 0.0
+        return coal.Capsule(self.radius, prism_height(2.0 * self.radius, span)), self.center, 0.0
 
     def contains(self, point: npt.ArrayLike) -> bool:
         """Whether a plane point lies inside (or on the boundary)."""
@@ -128,11 +170,26 @@ class Polygon:
     active: bool = True
 
     def __post_init__(self) -> None:
-        points = np.array(self.vertices_, dtype=float)
+        try:
+            points = np.array(self.vertices_, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"obstacle '{self.name}': a polygon's vertices must be (x, y) pairs of numbers"
+            ) from None
         if points.ndim != 2 or points.shape[1] != 2 or points.shape[0] < 3:
             raise InputError(f"obstacle '{self.name}': a polygon needs at least 3 (x, y) vertices")
+        if points.shape[0] > MAX_POLYGON_VERTICES:
+            raise InputError(
+                f"obstacle '{self.name}': a polygon has at most {MAX_POLYGON_VERTICES} "
+                f"vertices, got {points.shape[0]} (coal's convex hull grows faster than "
+                "quadratically with them)"
+            )
         if not np.all(np.isfinite(points)):
             raise InputError(f"obstacle '{self.name}': vertices must be finite")
+        if np.any(np.abs(points) > MAX_COORDINATE):
+            raise InputError(
+                f"obstacle '{self.name}': vertices must lie within ±{MAX_COORDINATE:g} m"
+            )
         edges = np.roll(points, -1, axis=0) - points
         turns = (
             edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1]
@@ -162,10 +219,10 @@ class Polygon:
         """(k, 2) vertices, counter-clockwise [m]."""
         return self.vertices_.copy()
 
-    def coal_shape(self) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
+    def coal_shape(self, span: float = 0.0) -> tuple[coal.CollisionGeometry, np.ndarray, float]:
         """The convex prism (vertices relative to the centre), its centre and angle 0."""
         local = self.vertices_ - self.center
-        h = 0.5 * PRISM_HEIGHT
+        h = 0.5 * prism_height(2.0 * float(np.max(np.linalg.norm(local, axis=1))), span)
         points = np.vstack(
             [
                 np.column_stack([local, np.full(len(local), -h)]),
@@ -196,16 +253,16 @@ def rectangle(
     active: bool = True,
 ) -> Rectangle:
     """A rectangle obstacle (centre, L × H [m], rotation [rad])."""
-    return Rectangle(np.asarray(center, float), np.asarray(size, float), float(angle), name, active)
+    return Rectangle(center, size, angle, name, active)  # type: ignore[arg-type]
 
 
 def circle(
     center: npt.ArrayLike, radius: float, name: str = "circle", active: bool = True
 ) -> Circle:
     """A disc obstacle (centre, radius [m])."""
-    return Circle(np.asarray(center, float), float(radius), name, active)
+    return Circle(center, radius, name, active)  # type: ignore[arg-type]
 
 
 def polygon(vertices: npt.ArrayLike, name: str = "polygon", active: bool = True) -> Polygon:
     """A convex polygon obstacle (vertices [m])."""
-    return Polygon(np.asarray(vertices, float), name, active)
+    return Polygon(vertices, name, active)  # type: ignore[arg-type]

@@ -1,10 +1,12 @@
 """How long a run will take, estimated before it starts, and the cap that refuses long ones.
 
-A fixed-step RK4 run takes ⌈duration / dt⌉ steps; an adaptive one at least that many (dt is
-its largest step). Each step costs about :data:`SECONDS_PER_STEP`; a run above
-:data:`DEFAULT_MAX_STEPS` steps is refused before anything is built unless the caller
-raises the cap (``run --max-steps N``), and never above the simulator's own
-:data:`~toolkit.simulation.simulator.MAX_STEPS`.
+A fixed-step RK4 run records ``samples`` intervals of ⌈duration / (samples · dt)⌉ steps each,
+so it takes ⌈duration / dt⌉ steps, and at least ``samples``; an adaptive one at least that
+many (dt is its largest step). Each step costs about :data:`SECONDS_PER_STEP`, plus
+:data:`SECONDS_PER_PAIR` for every obstacle-link pair beyond :data:`PAIRS_IN_STEP`. A run
+whose cost exceeds that of :data:`DEFAULT_MAX_STEPS` plain steps is refused before anything
+is built unless the caller raises the cap (``run --max-steps N``), and never above the
+simulator's own :data:`~toolkit.simulation.simulator.MAX_STEPS`.
 """
 
 from __future__ import annotations
@@ -26,6 +28,16 @@ DEFAULT_MAX_STEPS = 500_000
 #: (fig5_5), 7.5 ms (fig5_12, 7 links, clearance); rounded to 5 ms. An estimate, not a promise.
 SECONDS_PER_STEP = 5e-3
 
+#: Obstacle-link pairs whose distances :data:`SECONDS_PER_STEP` already includes (the
+#: shipped scenarios have at most 3 obstacles and 7 links).
+PAIRS_IN_STEP = 24
+
+#: Wall time of one obstacle-link pair in one step beyond :data:`PAIRS_IN_STEP` [s]: the
+#: distance and its gradient at four RK4 stages. Measured on the 3-link fig5_5 with 3 to 103
+#: circles on the same shared machine: 0.03 ms (thesis potential) to 0.1 ms (clearance);
+#: the larger is used.
+SECONDS_PER_PAIR = 1e-4
+
 
 def _duration_text(seconds: float) -> str:
     if not math.isfinite(seconds):
@@ -41,27 +53,60 @@ class StepEstimate:
     """The steps a run will take and its wall time, estimated before it starts.
 
     Attributes:
-        steps: ⌈duration / dt⌉ (``inf`` when it overflows); a lower bound when adaptive.
-        seconds: ``steps × SECONDS_PER_STEP`` [s].
+        steps: Integration steps (``inf`` when it overflows); a lower bound when adaptive.
+        seconds: ``steps`` × the cost of one step [s].
         adaptive: Whether the integrator is adaptive (``steps`` is then a lower bound).
+        pairs: Obstacle-link pairs whose distances every step computes.
     """
 
     steps: float
     seconds: float
     adaptive: bool
+    pairs: int = 0
+
+    @property
+    def work(self) -> float:
+        """The cost in plain steps (``seconds / SECONDS_PER_STEP``): what the cap bounds."""
+        return self.seconds / SECONDS_PER_STEP
 
     def describe(self) -> str:
         """One phrase: ``"2000 steps, about 10 s"``."""
         count = f"{self.steps:.0f}" if self.steps < 1e15 else f"{self.steps:.3g}"
         least = "at least " if self.adaptive else ""
-        return f"{least}{count} steps, about {least}{_duration_text(self.seconds)}"
+        pairs = f" with {self.pairs} obstacle-link pairs" if self.pairs > PAIRS_IN_STEP else ""
+        return f"{least}{count} steps{pairs}, about {least}{_duration_text(self.seconds)}"
+
+
+def seconds_per_step(pairs: int = 0) -> float:
+    """The estimated wall time of one step with ``pairs`` obstacle-link pairs [s]."""
+    return SECONDS_PER_STEP + SECONDS_PER_PAIR * max(0, pairs - PAIRS_IN_STEP)
+
+
+def _links(scenario: Scenario) -> int:
+    """Moving links of the arm: one per entry of ``[arm].q0_deg`` (the build checks it)."""
+    return len(scenario.arm.get("q0_deg", ())) or 1
 
 
 def estimate(scenario: Scenario) -> StepEstimate:
-    """Estimate the steps and the wall time of a run of ``scenario``."""
-    ratio = scenario.trajectory["duration"] / scenario.sim["dt"]  # inf when it overflows
-    steps = float(math.ceil(ratio - 1e-9)) if math.isfinite(ratio) else math.inf
-    return StepEstimate(steps, steps * SECONDS_PER_STEP, scenario.sim["integrator"] == "adaptive")
+    """Estimate the steps and the wall time of a run of ``scenario``.
+
+    The steps are those the simulator takes: ``samples`` intervals, each of
+    ⌈duration / (samples · dt)⌉ steps (at least one).
+    """
+    duration, dt = scenario.trajectory["duration"], scenario.sim["dt"]
+    samples = int(scenario.sim.get("samples", 1))
+    ratio = duration / samples / dt  # inf when it overflows
+    if math.isfinite(ratio):
+        steps = float(samples * max(1, math.ceil(ratio - 1e-9)))
+    else:
+        steps = math.inf
+    pairs = len(scenario.obstacles) * _links(scenario)
+    return StepEstimate(
+        steps,
+        steps * seconds_per_step(pairs),
+        scenario.sim["integrator"] == "adaptive",
+        pairs,
+    )
 
 
 def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimate:
@@ -69,11 +114,13 @@ def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimat
 
     Args:
         scenario: The checked scenario.
-        max_steps: The cap (default :data:`DEFAULT_MAX_STEPS`), at most ``MAX_STEPS``.
+        max_steps: The cap (default :data:`DEFAULT_MAX_STEPS`), at most ``MAX_STEPS``; it
+            bounds the cost in plain steps (:attr:`StepEstimate.work`), so many obstacles
+            count as more steps.
 
     Raises:
         InputError: ``max_steps`` is not a whole number in [1, MAX_STEPS].
-        StepLimitError: The run would take more steps than the cap.
+        StepLimitError: The run would take more steps (or cost more) than the cap.
     """
     if max_steps is not None and (
         isinstance(max_steps, bool) or not isinstance(max_steps, int) or not 1 <= max_steps
@@ -83,17 +130,30 @@ def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimat
         raise InputError(f"--max-steps must be at most {MAX_STEPS} (the simulator's limit)")
     cap = DEFAULT_MAX_STEPS if max_steps is None else max_steps
     found = estimate(scenario)
-    if found.steps > cap:
+    work = found.work
+    if found.steps > MAX_STEPS or work > cap:
+        samples = scenario.sim.get("samples")
         where = (
             f"{scenario.source}: [trajectory].duration = {scenario.trajectory['duration']!r} "
             f"with [sim].dt = {scenario.sim['dt']!r}"
         )
+        if samples is not None and samples == found.steps:  # one step per sample
+            where += f", [sim].samples = {samples}"
+        if found.pairs > PAIRS_IN_STEP:
+            where += f", {len(scenario.obstacles)} obstacles"
         if found.steps > MAX_STEPS:
             advice = f"the simulator takes at most {MAX_STEPS}: use a larger dt"
+        elif math.ceil(work) > MAX_STEPS:
+            advice = "use a larger dt, fewer samples or fewer obstacles"
         else:
-            advice = f"pass --max-steps {found.steps:.0f} to run it anyway, or use a larger dt"
+            advice = (
+                f"pass --max-steps {math.ceil(work)} to run it anyway, or use a larger dt"
+                + (", fewer samples" if samples == found.steps else "")
+                + (" or fewer obstacles" if found.pairs > PAIRS_IN_STEP else "")
+            )
+        per_step = seconds_per_step(found.pairs)
         raise StepLimitError(
-            f"{where} is {found.describe()} at {SECONDS_PER_STEP * 1e3:.0f} ms per step; "
+            f"{where} is {found.describe()} at {per_step * 1e3:.2g} ms per step; "
             f"more than the cap of {cap} steps ({advice})",
             found.steps,
             found.seconds,
@@ -102,4 +162,13 @@ def check_steps(scenario: Scenario, max_steps: int | None = None) -> StepEstimat
     return found
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "SECONDS_PER_STEP", "StepEstimate", "check_steps", "estimate"]
+__all__ = [
+    "DEFAULT_MAX_STEPS",
+    "PAIRS_IN_STEP",
+    "SECONDS_PER_PAIR",
+    "SECONDS_PER_STEP",
+    "StepEstimate",
+    "check_steps",
+    "estimate",
+    "seconds_per_step",
+]

@@ -139,13 +139,16 @@ def build(scenario: Scenario) -> RunSetup:
             f"{where}: [arm].q0_deg[{i}] = {arm['q0_deg'][i]} is outside the limit "
             f"±{math.degrees(q_max[i]):.6g}°"
         )
-    reach = float(np.sum(model.link_lengths))
+    reach, base = model.reach, model.base_position
     for key in ("start", "end"):
-        point = np.array(scenario.trajectory[key])
-        if np.linalg.norm(point) > reach:
+        point = np.array(scenario.trajectory[key], dtype=float)
+        distance = float(np.linalg.norm(point - base))
+        if distance > reach:
+            shown_distance, shown_reach = _distinct(distance, reach)
+            centre = "" if not np.any(base) else f" from the first joint at {_plain(base)}"
             raise ScenarioError(
-                f"{where}: [trajectory].{key} {list(point)} is out of reach "
-                f"(|r| = {np.linalg.norm(point):.4g} m > {reach:.4g} m, the arm's length)"
+                f"{where}: [trajectory].{key} {_plain(point)} is out of reach "
+                f"(|r| = {shown_distance} m{centre} > {shown_reach} m, the arm's in-plane reach)"
             )
     trajectory = straight_line(
         scenario.trajectory["start"],
@@ -210,6 +213,20 @@ def build(scenario: Scenario) -> RunSetup:
         qd0,
         q_max,
     )
+
+
+def _plain(values: np.ndarray) -> str:
+    """A vector as plain numbers, ``[1.5, 0.25]`` (never ``np.float64(1.5)``)."""
+    return "[" + ", ".join(f"{float(v) + 0.0:.6g}" for v in values) + "]"
+
+
+def _distinct(a: float, b: float) -> tuple[str, str]:
+    """``a`` and ``b`` with the fewest significant digits (at least 4) that tell them apart."""
+    for digits in range(4, 18):
+        shown = f"{a:.{digits}g}", f"{b:.{digits}g}"
+        if shown[0] != shown[1]:
+            return shown
+    return repr(a), repr(b)
 
 
 def _per_joint(scenario: Scenario, key: str, n: int) -> np.ndarray:
