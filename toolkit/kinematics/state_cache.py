@@ -7,7 +7,6 @@ every name :func:`state_property_names` lists.
 
 from __future__ import annotations
 
-import math
 from functools import cached_property
 from typing import TypeVar
 
@@ -17,6 +16,11 @@ import numpy.typing as npt
 from toolkit.errors import ConfigurationError
 
 _T = TypeVar("_T")
+
+#: Largest |q_i| [rad or m] and |q̇_i| [rad/s or m/s] of a state (the URDF's largest length,
+#: :data:`~toolkit.model.xml_numbers.MAX_LENGTH`): with the URDF's largest masses and
+#: lengths every entry of M(q) and c(q, q̇) stays finite (about 1e36 at most).
+MAX_STATE = 1.0e6
 
 
 class state_property(cached_property[_T]):  # noqa: N801 (a decorator, like its base)
@@ -62,15 +66,24 @@ def state_vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
         A new read-only ``(n,)`` array.
 
     Raises:
-        ConfigurationError: Another number of entries, or a non-finite one.
+        ConfigurationError: Another number of entries, not numbers, a non-finite one, or
+            one larger than :data:`MAX_STATE` in magnitude.
     """
     if values is None:
         return np.zeros(n)
-    array = np.array(values, dtype=float).reshape(-1)
+    try:
+        array = np.array(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigurationError(f"{what} must be {n} numbers, got {values!r}") from None
     if array.shape != (n,):
         raise ConfigurationError(f"{what} has {array.size} entries, expected {n} (one per joint)")
-    # A finite sum means finite entries (a sum of finite values overflows only past 1e308).
-    if not (math.isfinite(array.sum()) or np.isfinite(array).all()):
-        raise ConfigurationError(f"{what} has non-finite entries: {array.tolist()}")
+    top = float(np.max(np.abs(array))) if n else 0.0
+    if not top <= MAX_STATE:  # NaN compares false
+        if not np.isfinite(array).all():
+            raise ConfigurationError(f"{what} has non-finite entries: {array.tolist()}")
+        raise ConfigurationError(
+            f"{what} has an entry of magnitude {top:.6g}; each must be within "
+            f"±{MAX_STATE:g} (rad or m, per second for velocities)"
+        )
     array.setflags(write=False)
     return array

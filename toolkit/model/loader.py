@@ -27,6 +27,9 @@ LOGGER = logging.getLogger(__name__)
 #: Relative tolerance of the mass cross-check between the file and Pinocchio.
 _MASS_RTOL = 1e-9
 #: urdfdom's closing messages, which say only that an earlier message was an error.
+#: Largest |gravity| accepted [m/s²] (about 1000 g; the Sun's surface has 274 m/s²): with
+#: the URDF's largest masses and lengths the torques m g l stay finite.
+MAX_GRAVITY = 1.0e4
 _GENERIC = ("joint xml is not initialized correctly", "failed to parse", "Could not parse")
 
 __all__ = ["MissingGeometryWarning", "load"]
@@ -137,6 +140,13 @@ def _warn_dialect(tree: UrdfTree) -> None:
         warnings.warn(text, DialectWarning, stacklevel=3)
 
 
+def _vector(values: npt.ArrayLike, what: str) -> np.ndarray:
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} must be numbers [m/s²], got {values!r}") from None
+
+
 def _gravity(
     plane: Plane, gravity: npt.ArrayLike | None, gravity_world: npt.ArrayLike | None
 ) -> np.ndarray:
@@ -146,23 +156,34 @@ def _gravity(
             "give gravity (plane coordinates e1, e2) or gravity_world (world x, y, z), not both"
         )
     if gravity_world is not None:
-        g = np.asarray(gravity_world, dtype=float)
+        g = _vector(gravity_world, "gravity_world")
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise InputError(
                 f"gravity_world must be a finite 3-vector in world coordinates [m/s²], "
                 f"got {gravity_world!r}"
             )
+        _check_magnitude(g, "gravity_world")
         # The component along the normal is carried by the joints: it does no work.
         return plane.to_plane(g)
     if gravity is None:
         return np.zeros(2)
-    g = np.asarray(gravity, dtype=float)
+    g = _vector(gravity, "gravity")
     if g.shape != (2,) or not np.all(np.isfinite(g)):
         raise InputError(
             f"gravity must be a finite in-plane 2-vector (e1, e2) [m/s²], got {gravity!r}; "
             "for world coordinates use gravity_world=(gx, gy, gz)"
         )
+    _check_magnitude(g, "gravity")
     return g
+
+
+def _check_magnitude(g: np.ndarray, what: str) -> None:
+    magnitude = math.hypot(*(float(v) for v in g))  # hypot does not overflow
+    if magnitude > MAX_GRAVITY:
+        raise InputError(
+            f"{what} has magnitude {magnitude:.10g} m/s²; it must be at most {MAX_GRAVITY:g} "
+            "m/s² (Earth: 9.81)"
+        )
 
 
 def _check_against_chain(model: pin.Model, chain: KinematicChain, source: str) -> None:
@@ -234,7 +255,7 @@ def load(
     Raises:
         UrdfError: A subclass saying what is wrong with the file (see :mod:`toolkit.errors`).
         InputError: A gravity that is not a finite 2-vector (3-vector for
-            ``gravity_world``), or both given.
+            ``gravity_world``) of magnitude at most :data:`MAX_GRAVITY`, or both given.
     """
     tree = parse_urdf(path_or_xml)
     chain = build_chain(tree, tip)

@@ -9,9 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from toolkit.collision.scene import CollisionScene
+from toolkit.collision.scene import MAX_OBSTACLES, CollisionScene
 from toolkit.description.presets import PRESETS
 from toolkit.description.urdf_writer import arm_urdf_string
+from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.loader import load
 from toolkit.model.planar_model import PlanarModel
@@ -99,18 +100,31 @@ def _model(scenario: Scenario) -> PlanarModel:
 
 
 def _obstacles(scenario: Scenario) -> tuple[Obstacle, ...]:
+    """The obstacles of the scenario, each error naming its ``[[obstacles]]`` entry."""
+    if len(scenario.obstacles) > MAX_OBSTACLES:
+        raise ScenarioError(
+            f"{scenario.source}: {len(scenario.obstacles)} [[obstacles]]; at most "
+            f"{MAX_OBSTACLES} (every step computes the distance of every link to every one)"
+        )
     built: list[Obstacle] = []
-    for spec in scenario.obstacles:
-        if spec.shape == "rect":
-            built.append(
-                rectangle(
-                    spec.center, spec.size, math.radians(spec.angle_deg), spec.name, spec.active
+    for index, spec in enumerate(scenario.obstacles):
+        try:
+            if spec.shape == "rect":
+                built.append(
+                    rectangle(
+                        spec.center,
+                        spec.size,
+                        math.radians(spec.angle_deg),
+                        spec.name,
+                        spec.active,
+                    )
                 )
-            )
-        elif spec.shape == "circle":
-            built.append(circle(spec.center, spec.radius, spec.name, spec.active))
-        else:
-            built.append(polygon(spec.vertices, spec.name, spec.active))
+            elif spec.shape == "circle":
+                built.append(circle(spec.center, spec.radius, spec.name, spec.active))
+            else:
+                built.append(polygon(spec.vertices, spec.name, spec.active))
+        except InputError as error:
+            raise ScenarioError(f"{scenario.source}: obstacles[{index}]: {error}") from None
     return tuple(built)
 
 

@@ -13,11 +13,10 @@ that was importable from here still is.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
-from toolkit.io_utils import read_input_text
+from toolkit.io_utils import parse_toml, read_input_text
 from toolkit.scenarios.fields import (
     read_choice,
     read_count,
@@ -51,8 +50,8 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
         ScenarioError: Malformed TOML, unknown keys, wrong types or lengths.
     """
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
+        data = parse_toml(text)
+    except ValueError as error:  # tomllib.TOMLDecodeError is one; so is nesting too deep
         raise ScenarioError(f"{source}: not valid TOML ({error})") from None
     try:
         return _parse(data, source)
@@ -85,9 +84,16 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         key: read_text(arm, key, "[arm]") for key in ("preset", "urdf", "tip") if key in arm
     }
     arm_checked["q0_deg"] = read_numbers(arm, "q0_deg", "[arm]")
+    joints = len(arm_checked["q0_deg"])
     for key in ("q_max_deg", "qd0_deg"):
         if key in arm:
-            arm_checked[key] = read_numbers(arm, key, "[arm]", len(arm_checked["q0_deg"]))
+            values = read_numbers(arm, key, "[arm]")
+            if len(values) != joints:
+                raise ScenarioError(
+                    f"[arm].{key} has {len(values)} values and [arm].q0_deg has {joints}; "
+                    "both need one per joint"
+                )
+            arm_checked[key] = values
     arm_checked["link_radius"] = read_number(arm, "link_radius", "[arm]", True, 0.02)
     trajectory = read_table(data, "trajectory")
     refuse_unknown(trajectory, TRAJECTORY_KEYS, "[trajectory]")
