@@ -3,7 +3,7 @@
 from toolkit.solver.hqp import HierarchicalQP, HQPLevel, HQPSolution, LevelSlack
 from toolkit.solver.priority import PriorityLevel, PrioritySolution, PrioritySolver
 from toolkit.solver.pseudoinverse import DampedPseudoInverse, Inversion, Inverter, PseudoInverse
-from toolkit.solver.qp_backends import QPBackend, QPError, QuadraticProgram
+from toolkit.solver.qp_backends import QPBackend, QPBackendError, QPError, QuadraticProgram
 
 __all__ = [
     "DampedPseudoInverse",
@@ -18,6 +18,7 @@ __all__ = [
     "PrioritySolver",
     "PseudoInverse",
     "QPBackend",
+    "QPBackendError",
     "QPError",
     "QuadraticProgram",
 ]

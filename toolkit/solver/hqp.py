@@ -45,10 +45,20 @@ from scipy.linalg.lapack import dgesdd as _dgesdd
 
 from toolkit.errors import InputError
 from toolkit.linalg import identity
-from toolkit.solver.qp_backends import QPBackend, QuadraticProgram, backend
+from toolkit.solver.qp_backends import (
+    QPBackend,
+    QPBackendError,
+    QPError,
+    QuadraticProgram,
+    backend,
+)
 
 #: The smallest positive normal float (np.finfo is slow to ask on every call).
 _TINY = float(np.finfo(float).tiny)
+#: Largest |entry| of a level's rows, targets and finite bounds. A level's QP squares its
+#: rows (AᵀA, and the largest singular value squared weighs the regularisation): beyond
+#: 1e150 the squares leave the range of double precision.
+MAX_ENTRY = 1.0e150
 
 
 def _finite(array: np.ndarray) -> bool:
@@ -61,10 +71,18 @@ def _norm(vector: np.ndarray) -> float:
     return math.sqrt(float(vector @ vector))
 
 
+def _floats(values: npt.ArrayLike, what: str) -> np.ndarray:
+    """``values`` as a float array; strings, ragged lists and objects are an InputError."""
+    try:
+        return np.array(values, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise InputError(f"{what} must be numbers in a regular array ({error})") from None
+
+
 def _matrix(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
     if values is None:
         return np.zeros((0, n))
-    array = np.array(values, dtype=float)
+    array = _floats(values, what)
     if array.ndim == 1 and array.size == n:
         array = array.reshape(1, n)
     if array.ndim != 2 or array.shape[1] != n:
@@ -75,7 +93,7 @@ def _matrix(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
 def _vector(values: npt.ArrayLike | None, size: int, what: str) -> np.ndarray:
     if values is None:
         return np.zeros(size)
-    array = np.array(values, dtype=float).reshape(-1)
+    array = _floats(values, what).reshape(-1)
     if array.size != size:
         raise InputError(f"{what} has {array.size} entries, expected {size}")
     return array
@@ -118,9 +136,13 @@ class HQPLevel:
         """A checked level for x ∈ Rⁿ (any part may be omitted).
 
         Raises:
-            InputError: Shapes that do not fit n, non-finite rows or targets, NaN bounds,
-                or a lower bound above an upper one.
+            InputError: Entries that are not numbers, shapes that do not fit n, non-finite
+                rows or targets, entries beyond :data:`MAX_ENTRY`, NaN bounds, a lower bound
+                of +inf or an upper one of −inf (nothing satisfies them), or a lower bound
+                above an upper one.
         """
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InputError(f"level '{name}': n must be a whole number >= 1, got {n!r}")
         A_ = _matrix(A, n, f"level '{name}' A")
         G_ = _matrix(G, n, f"level '{name}' G")
         b_ = _vector(b, A_.shape[0], f"level '{name}' b")
@@ -133,6 +155,29 @@ class HQPLevel:
         for what, bound in (("lower", lo), ("upper", up)):
             if bound is not None and np.any(np.isnan(bound)):
                 raise InputError(f"level '{name}': {what} bound has NaN entries")
+        for what, bound, impossible in (("lower", lo, np.inf), ("upper", up, -np.inf)):
+            if bound is not None and np.any(bound == impossible):
+                i = int(np.flatnonzero(bound == impossible)[0])
+                raise InputError(
+                    f"level '{name}': {what} bound of x[{i}] is {impossible}: no x satisfies "
+                    f"it (use {-impossible} for no bound)"
+                )
+        for what, array in (
+            ("A", A_),
+            ("b", b_),
+            ("G", G_),
+            ("h", h_),
+            ("lower", lo),
+            ("upper", up),
+        ):
+            if array is not None and array.size:
+                finite = array[np.isfinite(array)]
+                if finite.size and float(np.max(np.abs(finite))) > MAX_ENTRY:
+                    raise InputError(
+                        f"level '{name}': {what} has an entry of magnitude "
+                        f"{float(np.max(np.abs(finite))):.3g}; at most {MAX_ENTRY:g} (the "
+                        "level's QP squares its rows)"
+                    )
         if lo is not None and up is not None and np.any(lo > up):
             i = int(np.flatnonzero(lo > up)[0])
             raise InputError(
@@ -307,8 +352,9 @@ class HierarchicalQP:
         its own h + room.
 
         Raises:
-            InputError: A level built for another n.
-            QPError: The backend failed on a level's QP.
+            InputError: A level built for another n, or rows too large to square.
+            QPBackendError: The backend failed on a level's QP (which always has a
+                solution).
         """
         for level in levels:
             if level.n != n:
@@ -380,11 +426,16 @@ class HierarchicalQP:
             U, sigma, Vt = _svd(AZ)
             top = max(float(sigma[0]), _TINY) if sigma.size else _TINY
             rank = int(np.count_nonzero(sigma > self.rcond * top))
+            if top > MAX_ENTRY:  # from_rows() does not look at magnitudes: here, once
+                raise InputError(
+                    f"level '{level.name}': A has a singular value of {top:.3g}; at most "
+                    f"{MAX_ENTRY:g} (the level's QP squares it)"
+                )
             z = Vt[:rank].T @ ((U[:, :rank].T @ residual) / sigma[:rank])
             unseen = Vt[rank:]
             free = unseen.T if Z is None else Z @ unseen.T
             candidate = x + (z if Z is None else Z @ z)
-            scale = top**2
+            scale = top * top
         else:
             AZ, residual, unseen, candidate, scale = A, b, None, x, 1.0
             free = np.eye(n) if Z is None else Z
@@ -405,8 +456,29 @@ class HierarchicalQP:
         rows[held:, r:] = -np.eye(m)
         bound = limit - G @ x
         bound[held:] = own_h - G[held:] @ x  # its own rows ask for h itself
-        y = self.qp.solve(QuadraticProgram(P, c, rows, bound))
+        y = self._solve_qp(QuadraticProgram(P, c, rows, bound), level.name)
         return x + basis @ y[:r], free, 1
+
+    def _solve_qp(self, problem: QuadraticProgram, level: str) -> np.ndarray:
+        """The backend's minimiser; its failure is reported as the backend's.
+
+        Raises:
+            QPBackendError: The backend failed on the QP (feasible by construction).
+        """
+        try:
+            return self.qp.solve(problem)
+        except QPError as error:
+            name = getattr(self.qp, "name", type(self.qp).__name__)
+            raise QPBackendError(
+                f"QP backend '{name}' failed on level '{level}' ({error.status}); the "
+                "level's QP keeps a slack on its own rows and holds the rows above at what "
+                "they reached, so it has a solution: this is the backend's failure, not an "
+                "infeasible stack (the active-set backends 'quadprog' and 'daqp' are exact)",
+                problem,
+                error.status,
+                name,
+                level,
+            ) from None
 
     def _smallest(
         self, x: np.ndarray, Z: np.ndarray | None, G: np.ndarray, limit: np.ndarray
@@ -422,7 +494,7 @@ class HierarchicalQP:
             return candidate, 0
         r = basis.shape[1]
         problem = QuadraticProgram(np.eye(r), basis.T @ x, G @ basis, limit - G @ x)
-        return x + basis @ self.qp.solve(problem), 1
+        return x + basis @ self._solve_qp(problem, "smallest x"), 1
 
 
 def _stack(rows: list[tuple[np.ndarray, np.ndarray]], n: int) -> tuple[np.ndarray, np.ndarray]:

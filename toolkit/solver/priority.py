@@ -99,7 +99,8 @@ class PrioritySolver:
         """Solve ``levels`` (highest priority first) for x ∈ Rⁿ.
 
         Raises:
-            InputError: Shapes that do not fit, or non-finite entries.
+            InputError: Entries that are not numbers, shapes that do not fit, non-finite
+                entries, or a solution that overflows double precision.
         """
         x = np.zeros(n)
         projector: np.ndarray | None = None  # None: the identity, before any level
@@ -107,44 +108,54 @@ class PrioritySolver:
             True  # the projector is I − J⁺J of exact pseudoinverses (symmetric, idempotent)
         )
         inversions = []
-        for index, level in enumerate(levels):
-            J = _matrix(level.jacobian)
-            b = _vector(level.target)
-            if J.shape[1] != n or J.shape[0] != b.size:
-                raise InputError(
-                    f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
-                    f"{b.shape} do not fit n = {n}"
-                )
-            known_identity = linalg.is_shared_identity(J)
-            if not ((known_identity or _finite(J)) and _finite(b)):
-                raise InputError(f"level {index} ('{level.name}'): non-finite Jacobian or target")
-            inverter = self.first_inverse if index == 0 else self.inverse
-            if projector is not None and orthogonal and (known_identity or _is_identity(J)):
-                # J = I below exact levels: (I N)⁺ = N⁺ = N for an orthogonal projector N, and
-                # nothing is left of the null space, in either strategy.
-                inversion, x = _identity_level(projector, b, x, inverter, self.strategy)
-                if inversion is not None:
-                    inversions.append(inversion)
+        # Overflow (rows so small or targets so large that x leaves double precision) is
+        # reported below as one error, not as RuntimeWarnings and an inf/nan answer.
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            for index, level in enumerate(levels):
+                J = _matrix(level.jacobian)
+                b = _vector(level.target)
+                if J.shape[1] != n or J.shape[0] != b.size:
+                    raise InputError(
+                        f"level {index} ('{level.name}'): Jacobian {J.shape} and target "
+                        f"{b.shape} do not fit n = {n}"
+                    )
+                known_identity = linalg.is_shared_identity(J)
+                if not ((known_identity or _finite(J)) and _finite(b)):
+                    raise InputError(
+                        f"level {index} ('{level.name}'): non-finite Jacobian or target"
+                    )
+                inverter = self.first_inverse if index == 0 else self.inverse
+                if projector is not None and orthogonal and (known_identity or _is_identity(J)):
+                    # J = I below exact levels: (I N)⁺ = N⁺ = N for an orthogonal projector N, and
+                    # nothing is left of the null space, in either strategy.
+                    inversion, x = _identity_level(projector, b, x, inverter, self.strategy)
+                    if inversion is not None:
+                        inversions.append(inversion)
+                        projector = np.zeros((n, n))
+                        continue
+                residual = b - J @ x
+                if self.strategy == "exact":
+                    projected = J if projector is None else J @ projector
+                    inversion = inverter(projected)
+                    x = x + inversion.inverse @ residual
+                    left = linalg.identity(n) if projector is None else projector
+                    projector = left - inversion.inverse @ projected
+                    orthogonal = orthogonal and inversion.damping == 0.0
+                else:
+                    inversion = inverter(J)
+                    step = inversion.inverse @ residual
+                    x = x + (step if projector is None else projector @ step)
+                    projector = _shrink(np.eye(n) if projector is None else projector, J)
+                if projector is not None and np.abs(projector).max() < 1e-10:
+                    # No null space left (n ≤ rank, e.g. n = 1): what remains is round-off, which
+                    # the next level's relative pseudoinverse tolerance would blow up.
                     projector = np.zeros((n, n))
-                    continue
-            residual = b - J @ x
-            if self.strategy == "exact":
-                projected = J if projector is None else J @ projector
-                inversion = inverter(projected)
-                x = x + inversion.inverse @ residual
-                left = linalg.identity(n) if projector is None else projector
-                projector = left - inversion.inverse @ projected
-                orthogonal = orthogonal and inversion.damping == 0.0
-            else:
-                inversion = inverter(J)
-                step = inversion.inverse @ residual
-                x = x + (step if projector is None else projector @ step)
-                projector = _shrink(np.eye(n) if projector is None else projector, J)
-            if projector is not None and np.abs(projector).max() < 1e-10:
-                # No null space left (n ≤ rank, e.g. n = 1): what remains is round-off, which
-                # the next level's relative pseudoinverse tolerance would blow up.
-                projector = np.zeros((n, n))
-            inversions.append(inversion)
+                inversions.append(inversion)
+        if not _finite(x):
+            raise InputError(
+                f"the solution of {len(levels)} level(s) is not finite ({x.tolist()}): rows "
+                "too close to singular for their targets leave double precision; scale them"
+            )
         if projector is None:
             projector = np.eye(n)
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
@@ -154,14 +165,28 @@ def _matrix(values: object) -> np.ndarray:
     """``values`` as a 2-D float array (no copy when it already is one)."""
     if type(values) is np.ndarray and values.ndim == 2 and values.dtype == np.float64:
         return values
-    return np.atleast_2d(np.asarray(values, dtype=float))
+    array = np.atleast_2d(_floats(values, "Jacobian"))
+    if array.ndim != 2:
+        raise InputError(f"a Jacobian must be a matrix, got shape {array.shape}")
+    return array
+
+
+def _floats(values: object, what: str) -> np.ndarray:
+    """``values`` as a float array; strings and ragged lists are an InputError."""
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise InputError(f"a {what} must be numbers in a regular array ({error})") from None
 
 
 def _vector(values: object) -> np.ndarray:
     """``values`` as a 1-D float array, at least one entry (no copy when it already is one)."""
     if type(values) is np.ndarray and values.ndim == 1 and values.dtype == np.float64:
         return values
-    return np.atleast_1d(np.asarray(values, dtype=float))
+    array = np.atleast_1d(_floats(values, "target"))
+    if array.ndim != 1:
+        raise InputError(f"a target must be a vector, got shape {array.shape}")
+    return array
 
 
 def _finite(array: np.ndarray) -> bool:

@@ -51,6 +51,10 @@ class Inverter(Protocol):
         ...
 
 
+#: The smallest positive normal float. A singular value at or below it (a row of 1e-310)
+#: counts as zero: its reciprocal would overflow to inf.
+_TINY = float(np.finfo(float).tiny)
+
 #: Largest condition number σ₁/σ₂ for which a 2×n matrix is inverted in closed form; the
 #: Gram-matrix route loses about κ² · 1e-16 of relative accuracy, so past this the SVD is used.
 CLOSED_FORM_CONDITION = 100.0
@@ -87,6 +91,8 @@ def _two_row_inverse(matrix: np.ndarray, a: float, b: float, c: float, lam2: flo
 class PseudoInverse:
     """Moore–Penrose pseudoinverse by SVD; singular values below ``rcond · σ_max`` are cut.
 
+    So are singular values that are not normal floats (below 2.2e-308): 1/σ would overflow.
+
     Attributes:
         rcond: Relative tolerance (dimensionless).
     """
@@ -106,7 +112,7 @@ class PseudoInverse:
         U, sigma, Vt = np.linalg.svd(matrix, full_matrices=False)
         if sigma.size == 0:
             return Inversion(np.zeros(matrix.T.shape), sigma, 0.0, 0)
-        keep = sigma > self.rcond * max(float(sigma[0]), np.finfo(float).tiny)
+        keep = sigma > max(self.rcond * float(sigma[0]), _TINY)
         inverse_sigma = np.where(keep, 1.0 / np.where(keep, sigma, 1.0), 0.0)
         return Inversion((Vt.T * inverse_sigma) @ U.T, sigma, 0.0, int(keep.sum()))
 
@@ -148,7 +154,7 @@ class DampedPseudoInverse:
         U, sigma, Vt = np.linalg.svd(matrix, full_matrices=False)
         if sigma.size == 0:
             return Inversion(np.zeros(matrix.T.shape), sigma, 0.0, 0)
-        keep = sigma > self.rcond * max(float(sigma[0]), np.finfo(float).tiny)
+        keep = sigma > max(self.rcond * float(sigma[0]), _TINY)
         # A tall matrix (m > n) has m − n singular values that are 0 in the full problem.
         smallest = float(sigma[-1]) if matrix.shape[0] <= matrix.shape[1] else 0.0
         lam2 = self.damping(smallest)
