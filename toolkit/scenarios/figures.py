@@ -1,7 +1,8 @@
 """The figures of a run: stroboscopic arm poses (as the thesis draws them) and time series.
 
-Every title names the scenario, what drives the null space and the control level; names from
-scenario and URDF files are drawn as plain text (:func:`~toolkit.scenarios.labels.plain_text`).
+Every title names the scenario, the solver, what drives the null space and the control
+level; names from scenario and URDF files are drawn as plain text
+(:func:`~toolkit.scenarios.labels.plain_text`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,13 @@ from matplotlib.patches import Polygon as PolygonPatch
 
 from toolkit.kinematics.configuration import Configuration
 from toolkit.scenarios.build import RunSetup
-from toolkit.scenarios.labels import control_label, plain_text, potential_label, time_unit
+from toolkit.scenarios.labels import (
+    control_label,
+    plain_text,
+    potential_label,
+    solver_label,
+    time_unit,
+)
 from toolkit.scenarios.metrics import SETTLING_FRACTION
 from toolkit.simulation.result import SimulationResult
 
@@ -40,13 +47,17 @@ OBSTACLE_COLOURS = (
 
 
 def _title(setup: RunSetup, result: SimulationResult) -> str:
-    """``fig5_5 (Fig. 5.5) — clearance potential + P_J, acceleration level`` and the status."""
+    """The title: scenario, solver, what drives the null space, level, and the status.
+
+    ``fig5_5 (Fig. 5.5) — null-space solver: clearance potential + P_J, acceleration level``
+    """
     scenario = setup.scenario
     figure = f" (Fig. {scenario.figure})" if scenario.figure else ""
     status = result.status
     reason = f": {status.reason}" if status.reason else ""
     return plain_text(
-        f"{scenario.name}{figure} — {potential_label(scenario)}, {control_label(scenario)}\n"
+        f"{scenario.name}{figure} — {solver_label(scenario)}: {potential_label(scenario)}, "
+        f"{control_label(scenario)}\n"
         f"{status.code} at t = {status.time:.4g} {time_unit(scenario)}{reason}"
     )
 

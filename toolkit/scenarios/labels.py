@@ -23,12 +23,17 @@ _OBSTACLE_POTENTIALS = {
 def potential_label(scenario: Scenario) -> str:
     """What drives the null space, e.g. ``"clearance potential + P_J + D"`` or ``"p = −w"``.
 
+    For the hierarchical QP, which has no potentials for obstacles and joint limits, its
+    levels in priority order (``"d ≥ d_s, joint bounds ≻ tip ≻ D"``).
+
     Obstacles first (the thesis's midpoint potential P_o (5.12) or the clearance potential),
     then the joint-limit potential P_J (5.13) and the manipulability potential p = −w (5.16);
     at acceleration level the dissipation D (5.14) acts unless ``minimum_norm`` is set.
     ``"none (minimum norm)"`` when nothing does (``minimum_norm``, or velocity level without a
     potential).
     """
+    if scenario.control["solver"] == "hqp":
+        return _hqp_label(scenario)
     if scenario.control.get("minimum_norm"):
         return "none (minimum norm)"
     parts = []
@@ -38,6 +43,40 @@ def potential_label(scenario: Scenario) -> str:
     if scenario.control["level"] == "acceleration":
         parts.append("D" if parts else "no potential, damping D only")
     return " + ".join(parts) if parts else "none (minimum norm)"
+
+
+def _hqp_label(scenario: Scenario) -> str:
+    """The hierarchical QP's levels, e.g. ``"d ≥ d_s, joint bounds ≻ tip ≻ D"``.
+
+    Level 0 holds the constraints of ``secondary`` (clearance d ≥ d_s, joint bounds), the
+    tip task follows, and below it the damping D (acceleration level) and p = −w.
+    """
+    control = scenario.control
+    constraints = [
+        label
+        for key, label in (("obstacles", "d ≥ d_s"), ("joint_limits", "joint bounds"))
+        if key in control["secondary"]
+    ]
+    lower = []
+    if "manipulability" in control["secondary"]:
+        lower.append("p = −w")
+    if control["level"] == "acceleration":
+        lower.append("D")
+    levels = [", ".join(constraints)] if constraints else []
+    levels.append("tip")
+    if lower:
+        levels.append(" + ".join(lower))
+    return " ≻ ".join(levels)
+
+
+def solver_label(scenario: Scenario) -> str:
+    """The solver of the run, e.g. ``"null-space solver"`` or ``"hierarchical QP (quadprog)"``."""
+    solver = scenario.control["solver"]
+    if solver == "hqp":
+        return f"hierarchical QP ({scenario.control.get('qp', 'quadprog')})"
+    if solver == "chiaverini":
+        return "Chiaverini null-space solver"
+    return "null-space solver"
 
 
 def control_label(scenario: Scenario) -> str:

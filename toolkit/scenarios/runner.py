@@ -14,6 +14,7 @@ from toolkit.scenarios.as_printed import as_printed
 from toolkit.scenarios.budget import check_steps
 from toolkit.scenarios.build import RunSetup, build, with_overrides
 from toolkit.scenarios.figures import arm_figure, timeseries_figure
+from toolkit.scenarios.labels import potential_label, solver_label
 from toolkit.scenarios.metrics import compute_metrics, judge
 from toolkit.scenarios.registry import load_scenario
 from toolkit.scenarios.schema import Scenario
@@ -60,7 +61,10 @@ def write_run_files(
         result,
         folder / "animation.html",
         setup.obstacles,
-        title=f"{setup.scenario.name} ({metrics['potential']})",
+        title=(
+            f"{setup.scenario.name} ({solver_label(setup.scenario)}: "
+            f"{potential_label(setup.scenario)})"
+        ),
     )
 
 
