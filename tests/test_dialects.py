@@ -26,6 +26,7 @@ import toolkit
 from toolkit.collision.link_capsules import link_capsules
 from toolkit.dynamics import EulerLagrangeReference
 from toolkit.errors import (
+    ChainError,
     InertialError,
     NotPlanarError,
     ToolkitError,
@@ -59,12 +60,16 @@ LOADS: dict[str, tuple[str | None, int, set[type[Warning]]]] = {
     "unsupported_visual.urdf": (None, 2, {MissingGeometryWarning}),
     "rrbot.urdf": (None, 2, set()),
     "rrbot.urdf#link2": ("link2", 1, set()),
+    "point_masses.urdf": (None, 2, {DialectWarning}),
+    "cart_on_rail.urdf": (None, 1, set()),
+    "lifted_links.urdf": (None, 2, set()),
     str(ROBOT_DATA.relative_to(DATA)): (None, 2, set()),
 }
 
 #: fixture → (error class, words the one-line message must contain)
 REFUSED: dict[str, tuple[type[ToolkitError], tuple[str, ...]]] = {
     "mimic.urdf": (UnsupportedJointError, ("joint 'b'", "<mimic>", "'a'")),
+    "four_bar.urdf": (ChainError, ("<loop_joint> 'rocker_ground'", "'rocker' and 'ground'")),
     "huge_mass.urdf": (UrdfSyntaxError, ("link 'l1' inertial mass", "1e308", "kg")),
     "huge_origin.urdf": (UrdfSyntaxError, ("joint 'tip_joint' origin xyz", "1e308", "m")),
     "deep_nesting.urdf": (UrdfSyntaxError, ("nested more than 100 deep", "<extra>")),
@@ -408,9 +413,9 @@ def test_mimic_off_the_chain_with_zero_offset_is_locked_like_any_branch() -> Non
         load(planar.format(offset="0").replace('joint="a"', 'joint="nothing"'), tip="l2")
 
 
-def test_readme_table_of_dialects_is_the_code_table() -> None:
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    assert markdown_table() in readme
+def test_the_page_of_inputs_and_limits_holds_the_code_table_of_dialects() -> None:
+    page = Path(__file__).parents[1] / "docs" / "howto" / "inputs-and-limits.md"
+    assert markdown_table() in page.read_text(encoding="utf-8")
 
 
 _FEATURES = ("namespace", "implicit_world", "no_limit", "inverted", "no_effort", "continuous")

@@ -231,7 +231,7 @@ def build(scenario: Scenario) -> RunSetup:
 
 def _plain(values: np.ndarray) -> str:
     """A vector as plain numbers, ``[1.5, 0.25]`` (never ``np.float64(1.5)``)."""
-    return "[" + ", ".join(f"{float(v) + 0.0:.6g}" for v in values) + "]"
+    return "[" + ", ".join(repr(float(v) + 0.0) for v in values) + "]"
 
 
 def _distinct(a: float, b: float) -> tuple[str, str]:
