@@ -20,12 +20,26 @@ if TYPE_CHECKING:
 
 
 def number_list(
-    text: str | None, what: str, count: int, degrees: bool = False, each: str = "one per joint"
+    text: str | None,
+    what: str,
+    count: int,
+    degrees: bool = False,
+    each: str = "one per joint",
+    limit: float | None = None,
 ) -> np.ndarray:
     """Parse ``"a,b,c"`` into ``count`` finite floats (converted to radians with ``degrees``).
 
+    Args:
+        text: The option's value (None: zeros).
+        what: The option, for messages.
+        count: How many numbers.
+        degrees: Convert from degrees to radians.
+        each: What each number is, for messages.
+        limit: Largest magnitude accepted (before any conversion), or None.
+
     Raises:
-        InputError: When the text is not ``count`` comma-separated finite numbers.
+        InputError: When the text is not ``count`` comma-separated finite numbers (within
+            ±``limit``).
     """
     import numpy as np
 
@@ -40,7 +54,31 @@ def number_list(
         raise InputError(f"{what} has {values.size} values, expected {count} ({each})")
     if not np.all(np.isfinite(values)):
         raise InputError(f"{what} must be finite, got {text!r}")
+    if limit is not None and np.any(np.abs(values) > limit):
+        raise InputError(f"{what} must be within ±{limit:g}, got {text!r}")
     return np.radians(values) if degrees else values
+
+
+def joint_values(
+    text: str | None, what: str, model: PlanarModel, degrees: bool = False
+) -> np.ndarray:
+    """Joint positions or velocities from an option, one per joint.
+
+    Degrees for revolute joints with ``degrees`` (metres for prismatic ones), each within
+    ±:data:`~toolkit.kinematics.state_cache.MAX_STATE`.
+
+    Raises:
+        InputError: Not one finite number per joint within that range.
+    """
+    import numpy as np
+
+    from toolkit.kinematics.state_cache import MAX_STATE
+
+    raw = number_list(text, what, model.dof, limit=MAX_STATE)
+    if not degrees:
+        return raw
+    revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
+    return np.where(revolute, np.radians(raw), raw)
 
 
 def load_model(

@@ -7,7 +7,7 @@ import json
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from toolkit.cli.arguments import finite_or_none, load_model, number_list
+from toolkit.cli.arguments import finite_or_none, joint_values, load_model, number_list
 
 if TYPE_CHECKING:
     import numpy as np
@@ -166,8 +166,6 @@ def format_report(data: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Load, evaluate at the given state, print."""
-    import numpy as np
-
     from toolkit.obstacles import parse_obstacles
 
     gravity = (
@@ -176,15 +174,8 @@ def run(args: argparse.Namespace) -> int:
         else number_list(args.gravity_world, "--gravity-world", 3, each="x, y, z")
     )
     model = load_model(args.urdf, args.tip, args.package_dir, gravity)
-    q = number_list(args.q, "--q", model.dof, args.deg)
-    qd = number_list(args.qd, "--qd", model.dof, args.deg)
-    if args.deg:
-        # Only revolute joints are angles; prismatic entries stay in metres.
-        revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
-        raw_q = number_list(args.q, "--q", model.dof)
-        raw_qd = number_list(args.qd, "--qd", model.dof)
-        q = np.where(revolute, q, raw_q)
-        qd = np.where(revolute, qd, raw_qd)
+    q = joint_values(args.q, "--q", model, args.deg)
+    qd = joint_values(args.qd, "--qd", model, args.deg)
     obstacles = parse_obstacles(args.obstacle, args.deg)
     data = report(model, q, qd, args.deg, obstacles)
     print(json.dumps(data, indent=2) if args.json else format_report(data))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from toolkit.cli.arguments import load_model, number_list
+from toolkit.cli.arguments import joint_values, load_model
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -31,18 +31,13 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load, build the scene, write the page whole or not at all, only where we may."""
-    import numpy as np  # heavy imports when the command runs, not for --help
-
     from toolkit.obstacles import parse_obstacles
     from toolkit.outputs import OutputFile
     from toolkit.text import escape
     from toolkit.viewer.export import export_view
 
     model = load_model(args.urdf, args.tip, args.package_dir)
-    q = number_list(args.q, "--q", model.dof, args.deg)
-    if args.deg:
-        revolute = np.array([kind == "revolute" for kind in model.chain.joint_types])
-        q = np.where(revolute, q, number_list(args.q, "--q", model.dof))
+    q = joint_values(args.q, "--q", model, args.deg)
     obstacles = parse_obstacles(args.obstacle, args.deg)
     with OutputFile(args.out, args.force) as output:
         export_view(model, output.staging, q, obstacles)
