@@ -1,0 +1,223 @@
+"""Caps on what is costly or untested, and the Python entry points at extremes.
+
+Obstacles (count, polygon vertices, coordinates), the run estimate (samples, obstacle-link
+pairs), joint states, gravity, and the solver named in every run title.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import toolkit
+from toolkit.collision.scene import MAX_OBSTACLES, CollisionScene
+from toolkit.errors import ConfigurationError, InputError, StepLimitError
+from toolkit.kinematics.state_cache import MAX_STATE
+from toolkit.model.loader import MAX_GRAVITY
+from toolkit.obstacles import circle, polygon, rectangle
+from toolkit.obstacles.shapes import MAX_COORDINATE, MAX_POLYGON_VERTICES, PRISM_HEIGHT
+from toolkit.scenarios.budget import (
+    PAIRS_IN_STEP,
+    SECONDS_PER_PAIR,
+    SECONDS_PER_STEP,
+    check_steps,
+    estimate,
+    seconds_per_step,
+)
+from toolkit.scenarios.labels import potential_label, solver_label
+from toolkit.scenarios.registry import load_scenario
+from toolkit.scenarios.schema import parse_scenario
+
+from .outputs_helpers import TINY
+
+ROOT = Path(__file__).resolve().parents[1]
+ARM3 = ROOT / "urdf" / "arm3.urdf"
+
+
+@pytest.fixture(scope="module")
+def arm3() -> toolkit.PlanarModel:
+    return toolkit.load(ARM3)
+
+
+# --- obstacles ------------------------------------------------------------------------------
+
+
+def _ring(count: int, radius: float = 1.0) -> np.ndarray:
+    angles = np.linspace(0.0, 2.0 * math.pi, count, endpoint=False)
+    return radius * np.column_stack([np.cos(angles), np.sin(angles)])
+
+
+def test_a_polygon_at_the_cap_loads_and_one_more_vertex_is_refused() -> None:
+    assert polygon(_ring(MAX_POLYGON_VERTICES)).vertices().shape == (MAX_POLYGON_VERTICES, 2)
+    with pytest.raises(InputError, match=f"at most {MAX_POLYGON_VERTICES} vertices"):
+        polygon(_ring(MAX_POLYGON_VERTICES + 1))
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: circle("ab", 1.0),
+        lambda: circle([0.0, 0.0], "big"),
+        lambda: circle([0.0, 0.0], None),
+        lambda: rectangle([0.0, 0.0], [1.0, 1.0], "tilted"),
+        lambda: rectangle([[0.0], [0.0, 1.0]], [1.0, 1.0]),
+        lambda: polygon("triangle"),
+        lambda: polygon([[0, 0], [1, 0], [1]]),
+        lambda: circle([2 * MAX_COORDINATE, 0.0], 1.0),
+        lambda: circle([0.0, 0.0], 2 * MAX_COORDINATE),
+        lambda: rectangle([0.0, 0.0], [1e300, 1.0]),
+        lambda: rectangle([0.0, 0.0], [1.0, 1.0], 1e400),
+        lambda: polygon([[0, 0], [1e300, 0], [0, 1]]),
+    ],
+)
+def test_obstacles_of_non_numbers_or_huge_numbers_are_input_errors(make: object) -> None:
+    with pytest.raises(InputError):
+        make()  # type: ignore[operator]
+
+
+def test_a_large_obstacle_gets_a_prism_taller_than_it_is_wide(arm3: toolkit.PlanarModel) -> None:
+    small = rectangle([0.0, 0.0], [1.0, 1.0]).coal_shape()[0]
+    assert small.halfSide[2] == pytest.approx(PRISM_HEIGHT / 2)
+    wide = rectangle([0.0, 0.0], [1000.0, 1.0]).coal_shape()[0]
+    assert wide.halfSide[2] > wide.halfSide[0]
+    # the arm inside a 1000 m wide slab: the penetration is resolved in the plane
+    slab = rectangle([0.0, 500.0 + 0.5], [1000.0, 1000.0], name="slab")
+    state = toolkit.Configuration(arm3, [0.3, 0.2, -0.4], scene=CollisionScene(arm3, [slab]))
+    assert np.all(np.isfinite(state.distances.distance))
+    assert np.all(np.abs(state.distances.normals[..., 1]) > 0.99)  # along e2, in the plane
+
+
+def test_a_scene_holds_at_most_max_obstacles(arm3: toolkit.PlanarModel) -> None:
+    many = [circle([10.0 + i, 10.0], 0.1, f"c{i}") for i in range(MAX_OBSTACLES + 1)]
+    with pytest.raises(InputError, match=f"at most {MAX_OBSTACLES}"):
+        CollisionScene(arm3, many)
+
+
+# --- the estimate counts what costs ---------------------------------------------------------
+
+
+def _tiny(old: str = "", new: str = "") -> str:
+    assert old in TINY
+    return TINY.replace(old, new) if old else TINY
+
+
+def test_the_estimate_counts_the_steps_that_samples_force() -> None:
+    plain = estimate(parse_scenario(_tiny()))
+    assert plain.steps == 10 and plain.seconds == pytest.approx(10 * SECONDS_PER_STEP)
+    forced = estimate(parse_scenario(_tiny("samples = 10", "samples = 100000")))
+    assert forced.steps == 100_000  # one step per sample: 10⁴ × more than dt asks for
+    assert forced.seconds == pytest.approx(100_000 * SECONDS_PER_STEP)
+    # samples that do not divide the steps: ⌈duration / (samples · dt)⌉ steps each
+    uneven = estimate(parse_scenario(_tiny("samples = 10", "samples = 3")))
+    assert uneven.steps == 3 * math.ceil(10 / 3)
+
+
+def test_the_estimate_counts_obstacle_link_pairs_beyond_those_it_includes() -> None:
+    circles = "".join(
+        f'[[obstacles]]\nshape = "circle"\nname = "c{i}"\ncenter = [{-5 - i}, -5.0]\nradius = 0.1\n'
+        for i in range(499)
+    )
+    scenario = parse_scenario(_tiny("[control]", circles + "[control]"))
+    found = estimate(scenario)
+    pairs = 500 * 3
+    assert found.pairs == pairs
+    assert seconds_per_step(pairs) == SECONDS_PER_STEP + SECONDS_PER_PAIR * (pairs - PAIRS_IN_STEP)
+    assert found.seconds == pytest.approx(10 * seconds_per_step(pairs))
+    assert "1500 obstacle-link pairs" in found.describe()
+    assert seconds_per_step(PAIRS_IN_STEP) == SECONDS_PER_STEP
+    # 10 steps cost as much as ~306 plain ones: a cap of 100 refuses it, naming the obstacles
+    with pytest.raises(StepLimitError, match="500 obstacles") as caught:
+        check_steps(scenario, max_steps=100)
+    assert f"--max-steps {math.ceil(found.work)}" in str(caught.value)
+    assert check_steps(scenario, max_steps=math.ceil(found.work)).steps == 10
+
+
+# --- joint states and gravity ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("q", "qd", "words"),
+    [
+        ([2 * MAX_STATE, 0.0, 0.0], None, "q has an entry of magnitude"),
+        ([0.0, 0.0, 0.0], [0.0, -1e200, 0.0], "qd has an entry of magnitude"),
+        ([0.0, math.nan, 0.0], None, "non-finite"),
+        (["a", 0.0, 0.0], None, "must be 3 numbers"),
+        ([[0.0, 1.0], [2.0]], None, "must be 3 numbers"),
+        ([0.0, 0.0], None, "2 entries, expected 3"),
+    ],
+)
+def test_configuration_refuses_states_out_of_range(
+    arm3: toolkit.PlanarModel, q: object, qd: object, words: str
+) -> None:
+    state = toolkit.Configuration(arm3, [0.1, 0.2, 0.3])
+    with pytest.raises(ConfigurationError, match=words):
+        state.update(q, qd)  # type: ignore[arg-type]
+    with pytest.raises(ConfigurationError, match=words):
+        toolkit.Configuration(arm3, q, qd)  # type: ignore[arg-type]
+
+
+def test_a_state_at_the_bounds_gives_finite_dynamics(arm3: toolkit.PlanarModel) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        state = toolkit.Configuration(arm3, [MAX_STATE, -MAX_STATE, 0.0], [MAX_STATE] * 3)
+        assert np.all(np.isfinite(state.nonlinear_effects))
+        assert np.all(np.isfinite(state.mass_matrix))
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"gravity_world": (0.0, 1e308, 0.0)},
+        {"gravity_world": (1e308, 1e308, 0.0)},
+        {"gravity_world": (0.0, 0.0, -2 * MAX_GRAVITY)},
+        {"gravity": (MAX_GRAVITY, 1.0)},
+        {"gravity": ("down", 0.0)},
+        {"gravity_world": [[0.0], [1.0, 2.0]]},
+    ],
+)
+def test_gravity_must_be_bounded(options: dict[str, object]) -> None:
+    with pytest.raises(InputError, match="gravity"):
+        toolkit.load(ARM3, **options)  # type: ignore[arg-type]
+
+
+def test_gravity_at_its_bound_gives_finite_torques() -> None:
+    model = toolkit.load(ARM3, gravity=(0.0, -MAX_GRAVITY))
+    torques = toolkit.Configuration(model, [0.3, 0.2, 0.1]).gravity_torques
+    assert np.all(np.isfinite(torques)) and np.max(np.abs(torques)) > 0.0
+
+
+# --- every title names the solver -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("source", "solver", "label"),
+    [
+        ("fig5_5", "null-space solver", "thesis potential P_o + P_J + D"),
+        (
+            ROOT / "toolkit/scenarios/data/hqp/fig5_5.toml",
+            "hierarchical QP (quadprog)",
+            "d ≥ d_s, joint bounds ≻ tip ≻ D",
+        ),
+    ],
+)
+def test_run_titles_name_the_solver(source: object, solver: str, label: str) -> None:
+    from toolkit.scenarios.figures import _title
+
+    scenario = load_scenario(source)  # type: ignore[arg-type]
+    assert solver_label(scenario) == solver
+    assert potential_label(scenario) == label
+    status = SimpleNamespace(code="completed", time=1.0, reason="")
+    title = _title(SimpleNamespace(scenario=scenario), SimpleNamespace(status=status))  # type: ignore[arg-type]
+    assert f"— {solver}: {label}, acceleration level" in title
+    if "hierarchical" in solver:
+        assert "P_o" not in title and "potential" not in title
+
+
+def test_a_chiaverini_run_says_so() -> None:
+    scenario = parse_scenario(_tiny("[control]\n", '[control]\nsolver = "chiaverini"\n'))
+    assert solver_label(scenario) == "Chiaverini null-space solver"
