@@ -77,7 +77,11 @@ def test_titles_tell_the_two_potentials_apart() -> None:
             titles.add((plot.__name__, figure.axes[0].get_title().split("\n")[0]))
             plt.close(figure)
     assert titles == {
-        (plot, f"fig5_5 (Fig. 5.5) — {potential} potential{extra} + P_J + D, acceleration level")
+        (
+            plot,
+            f"fig5_5 (Fig. 5.5) — null-space solver: {potential} potential{extra} + P_J + D, "
+            "acceleration level",
+        )
         for plot in ("arm_plot", "timeseries_plot")
         for potential, extra in (("thesis", " P_o"), ("clearance", ""))
     }

@@ -221,3 +221,47 @@ def test_run_titles_name_the_solver(source: object, solver: str, label: str) -> 
 def test_a_chiaverini_run_says_so() -> None:
     scenario = parse_scenario(_tiny("[control]\n", '[control]\nsolver = "chiaverini"\n'))
     assert solver_label(scenario) == "Chiaverini null-space solver"
+
+
+# --- the page of inputs and limits quotes the code ------------------------------------------
+
+
+def test_the_page_quotes_the_values_of_the_constants_it_names() -> None:
+    from toolkit.collision import scene
+    from toolkit.io_utils import MAX_INPUT_BYTES
+    from toolkit.model import chain, normalise, urdf_tree, xml_numbers
+    from toolkit.obstacles import shapes
+    from toolkit.scenarios import budget, schema
+    from toolkit.simulation import simulator
+    from toolkit.solver import hqp
+
+    page = (ROOT / "docs" / "howto" / "inputs-and-limits.md").read_text(encoding="utf-8")
+    page = " ".join(page.split())  # phrases may wrap
+    quoted = {
+        "4 MiB": MAX_INPUT_BYTES == 4 * 1024 * 1024,
+        "20 MiB": urdf_tree.MAX_URDF_BYTES == 20 * 1024 * 1024,
+        "100 elements deep": normalise.MAX_XML_DEPTH == 100,
+        "At most 1000 links": urdf_tree.MAX_LINKS == 1000,
+        "at most 100 movable joints": chain.MAX_DOF == 100,
+        "at most 1e6 m": xml_numbers.MAX_LENGTH == 1e6,
+        "at most 1e12 kg": xml_numbers.MAX_MASS == 1e12,
+        "at most 1e24 kg m²": xml_numbers.MAX_INERTIA == 1e24,
+        "is at most 1e6 (rad or m": MAX_STATE == 1e6,
+        "at most 1e4 m/s²": MAX_GRAVITY == 1e4,
+        "within ±1e6 m": shapes.MAX_COORDINATE == 1e6,
+        "at most 1000 vertices": shapes.MAX_POLYGON_VERTICES == 1000,
+        "at most 1000 obstacles": scene.MAX_OBSTACLES == 1000,
+        "at least 50 m tall": shapes.PRISM_HEIGHT == 50.0,
+        "10 times its in-plane size": shapes.PRISM_ASPECT == 10.0,
+        "[1e-9, 1e9]": schema.TIME_RANGE == (1e-9, 1e9),
+        "at most 100 000": schema.MAX_SAMPLES == 100_000,
+        "at most 1e150": hqp.MAX_ENTRY == 1e150,
+        "about 5 ms": budget.SECONDS_PER_STEP == 5e-3,
+        "0.1 ms (`SECONDS_PER_PAIR`)": budget.SECONDS_PER_PAIR == 1e-4,
+        "the 24 (`PAIRS_IN_STEP`)": budget.PAIRS_IN_STEP == 24,
+        "500 000 plain steps": budget.DEFAULT_MAX_STEPS == 500_000,
+        "10⁷ steps": simulator.MAX_STEPS == 10**7,
+    }
+    for phrase, matches in quoted.items():
+        assert phrase in page, phrase
+        assert matches, f"the page says {phrase!r}; the constant says otherwise"
