@@ -265,3 +265,51 @@ def test_the_page_quotes_the_values_of_the_constants_it_names() -> None:
     for phrase, matches in quoted.items():
         assert phrase in page, phrase
         assert matches, f"the page says {phrase!r}; the constant says otherwise"
+
+
+# --- other Python entry points at extremes --------------------------------------------------
+
+
+def _entry_points() -> dict[str, object]:
+    from toolkit.potentials import (
+        ClearancePotential,
+        Dissipation,
+        JointLimitPotential,
+        ManipulabilityPotential,
+        ThesisObstaclePotential,
+    )
+    from toolkit.simulation.simulator import SimulationSettings
+
+    return {
+        "clearance gain string": lambda: ClearancePotential("a", 0.5),
+        "clearance d0 list": lambda: ClearancePotential(1.0, [0.5, 0.5]),
+        "clearance d0 nan": lambda: ClearancePotential(1.0, math.nan),
+        "joint limits strings": lambda: JointLimitPotential(["a", "b"], 1.0),
+        "joint limits gain list": lambda: JointLimitPotential([1.0, 1.0], [1.0]),
+        "manipulability inf": lambda: ManipulabilityPotential(math.inf),
+        "thesis k_o nan": lambda: ThesisObstaclePotential([circle([1, 1], 0.1)], math.nan),
+        "dissipation string": lambda: Dissipation("k"),
+        "samples 1e9": lambda: SimulationSettings(1.0, dt=0.1, samples=10**9),
+        "samples float": lambda: SimulationSettings(1.0, dt=0.1, samples=2.5),
+        "duration string": lambda: SimulationSettings("1", dt=0.1),
+        "max joint speed nan": lambda: SimulationSettings(1.0, dt=0.1, max_joint_speed=math.nan),
+        "rtol zero": lambda: SimulationSettings(1.0, dt=0.1, rtol=0.0),
+        "load an int": lambda: toolkit.load(5),  # type: ignore[arg-type]
+        "load a folder": lambda: toolkit.load(ROOT / "urdf"),
+        "package_dirs a string": lambda: toolkit.load(ARM3, package_dirs="pkgs"),
+        "tip an int": lambda: toolkit.load(ARM3, tip=5),  # type: ignore[arg-type]
+        "scene a string": lambda: toolkit.Configuration(toolkit.load(ARM3), [0, 0, 0], scene="x"),
+    }
+
+
+@pytest.mark.parametrize("case", sorted(_entry_points()))
+def test_python_entry_points_refuse_bad_values_with_a_toolkit_error(case: str) -> None:
+    with pytest.raises(toolkit.errors.ToolkitError):
+        _entry_points()[case]()  # type: ignore[operator]
+
+
+def test_settings_take_numpy_numbers() -> None:
+    from toolkit.simulation.simulator import SimulationSettings
+
+    settings = SimulationSettings(np.float64(1.0), dt=np.float64(0.1), samples=np.int64(10))
+    assert settings.samples == 10

@@ -59,8 +59,12 @@ class Configuration:
         qd: npt.ArrayLike | None = None,
         scene: CollisionScene | None = None,
     ):
-        if scene is not None and scene.model is not model:
-            raise InputError("the collision scene was built for another model")
+        if scene is not None and getattr(scene, "model", None) is not model:
+            raise InputError(
+                "the collision scene was built for another model"
+                if hasattr(scene, "model")
+                else f"scene must be a CollisionScene, got {type(scene).__name__}"
+            )
         self.model = model
         self.scene = scene
         self.data = model.model.createData()

@@ -254,9 +254,17 @@ def load(
 
     Raises:
         UrdfError: A subclass saying what is wrong with the file (see :mod:`toolkit.errors`).
-        InputError: A gravity that is not a finite 2-vector (3-vector for
-            ``gravity_world``) of magnitude at most :data:`MAX_GRAVITY`, or both given.
+        InputError: ``package_dirs`` a single string, ``tip`` not a string, a gravity that
+            is not a finite 2-vector (3-vector for ``gravity_world``) of magnitude at most
+            :data:`MAX_GRAVITY`, or both given.
     """
+    if isinstance(package_dirs, (str, Path)):
+        raise InputError(
+            f"package_dirs must be a list of folders, got the single {package_dirs!r} "
+            "(write [folder])"
+        )
+    if tip is not None and not isinstance(tip, str):
+        raise InputError(f"tip must be a link name, got {tip!r}")
     tree = parse_urdf(path_or_xml)
     chain = build_chain(tree, tip)
     plane = find_plane(chain, tree.source)

@@ -10,6 +10,7 @@ the cross-check of Pinocchio's parse are built from. It reads the normalised des
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -133,6 +134,10 @@ def read_urdf_text(path_or_xml: str | Path) -> tuple[str, str]:
     """
     if isinstance(path_or_xml, str) and path_or_xml.lstrip().startswith("<"):
         return path_or_xml, "<string>"
+    if not isinstance(path_or_xml, (str, PathLike)):
+        raise UrdfSyntaxError(
+            f"expected a path or the URDF text, got {type(path_or_xml).__name__}", "<input>"
+        )
     path = Path(path_or_xml)
     source = str(path)
     try:

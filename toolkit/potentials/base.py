@@ -76,11 +76,23 @@ class Potential(Protocol):
         ...
 
 
+def as_floats(values: object, what: str) -> np.ndarray:
+    """``values`` as a float array, or :class:`InputError` naming ``what``.
+
+    Strings, ragged lists and other objects are not numbers.
+    """
+    try:
+        return np.array(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} must be numbers, got {values!r}") from None
+
+
 def require_gain(value: float, what: str) -> float:
     """``value`` as a float, or :class:`InputError` naming ``what`` unless finite and >= 0."""
-    if not (np.isfinite(value) and value >= 0.0):
+    number = as_floats(value, what)
+    if number.shape != () or not (np.isfinite(number) and number >= 0.0):
         raise InputError(f"{what} must be a finite gain >= 0, got {value!r}")
-    return float(value)
+    return float(number)
 
 
 def require_domain(potential: Potential, state: Configuration) -> None:

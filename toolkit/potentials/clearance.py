@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from toolkit.errors import InputError
-from toolkit.potentials.base import Violation, require_domain, require_gain
+from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -37,7 +37,8 @@ class ClearancePotential:
     variable: Literal["q", "qd"] = "q"
 
     def __init__(self, gain: float, influence: float = 0.15) -> None:
-        if not (np.isfinite(influence) and influence > 0.0):
+        distance = as_floats(influence, "the influence distance d0")
+        if distance.shape != () or not (np.isfinite(distance) and distance > 0.0):
             raise InputError(f"the influence distance d0 must be positive [m], got {influence!r}")
         self.gain = require_gain(gain, "the clearance gain η")
         self.influence = float(influence)

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from toolkit.errors import InputError
-from toolkit.potentials.base import Violation, require_domain, require_gain
+from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -38,7 +38,7 @@ class JointLimitPotential:
     variable: Literal["q", "qd"] = "q"
 
     def __init__(self, q_max: npt.ArrayLike, gain: float) -> None:
-        limits = np.array(q_max, dtype=float).reshape(-1)
+        limits = as_floats(q_max, "joint limits θ_max").reshape(-1)
         if np.any(~(limits > 0.0)):
             raise InputError(f"joint limits θ_max must be positive [rad], got {limits.tolist()}")
         self.q_max = limits

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from toolkit.errors import InputError
-from toolkit.potentials.base import Violation, require_gain
+from toolkit.potentials.base import Violation, as_floats, require_gain
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -33,7 +33,7 @@ class PosturePotential:
     variable: Literal["q", "qd"] = "q"
 
     def __init__(self, reference: npt.ArrayLike, gain: float = 1.0) -> None:
-        values = np.array(reference, dtype=float).reshape(-1)
+        values = as_floats(reference, "the posture reference").reshape(-1)
         if not np.all(np.isfinite(values)):
             raise InputError(f"the posture reference must be finite [rad], got {values.tolist()}")
         values.setflags(write=False)

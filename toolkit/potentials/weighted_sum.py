@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from toolkit.errors import InputError
-from toolkit.potentials.base import Potential, Violation
+from toolkit.potentials.base import Potential, Violation, as_floats
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -30,7 +30,8 @@ class WeightedSum:
         if len(variables) != 1:
             raise InputError("a weighted sum mixes ∂/∂q and ∂/∂q̇ potentials; keep them apart")
         for weight, potential in terms:
-            if not (np.isfinite(weight) and weight >= 0.0):
+            value = as_floats(weight, f"weight of '{potential.name}'")
+            if value.shape != () or not (np.isfinite(value) and value >= 0.0):
                 raise InputError(f"weight of '{potential.name}' must be finite and >= 0")
         self.terms = tuple((float(w), p) for w, p in terms)
         self.variable: Literal["q", "qd"] = next(iter(variables))

@@ -17,6 +17,7 @@ it contains is NaN or infinite.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -66,6 +67,14 @@ class SimulationSettings:
     stop_on_collision: bool = False
 
     def __post_init__(self) -> None:
+        for key in ("duration", "dt", "rtol", "atol", "max_joint_speed"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InputError(f"{key} must be a number, got {value!r}")
+        for key in ("samples", "max_halvings"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise InputError(f"{key} must be a whole number, got {value!r}")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise InputError(f"duration must be positive, got {self.duration!r}")
         if not (math.isfinite(self.dt) and 0 < self.dt <= self.duration):
@@ -81,6 +90,15 @@ class SimulationSettings:
             raise InputError(f"method must be RK45, DOP853 or RK23, got {self.method!r}")
         if self.samples < 1 or self.max_halvings < 0:
             raise InputError("samples must be >= 1 and max_halvings >= 0")
+        if self.samples > MAX_STEPS:  # at least one step per sample
+            raise InputError(
+                f"samples = {self.samples} is more than the {MAX_STEPS:.0e} steps allowed "
+                "(each sample takes at least one step)"
+            )
+        for key in ("rtol", "atol", "max_joint_speed"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"{key} must be positive and finite, got {value!r}")
 
 
 def _stepper(method: str) -> type:

@@ -162,16 +162,17 @@ class HQPLevel:
                     f"level '{name}': {what} bound of x[{i}] is {impossible}: no x satisfies "
                     f"it (use {-impossible} for no bound)"
                 )
-        for what, array in (
+        checked: tuple[tuple[str, np.ndarray | None], ...] = (
             ("A", A_),
             ("b", b_),
             ("G", G_),
             ("h", h_),
             ("lower", lo),
             ("upper", up),
-        ):
-            if array is not None and array.size:
-                finite = array[np.isfinite(array)]
+        )
+        for what, values in checked:
+            if values is not None and values.size:
+                finite = values[np.isfinite(values)]
                 if finite.size and float(np.max(np.abs(finite))) > MAX_ENTRY:
                     raise InputError(
                         f"level '{name}': {what} has an entry of magnitude "
