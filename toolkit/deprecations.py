@@ -16,14 +16,44 @@ from __future__ import annotations
 
 import importlib
 import sys
+import types
 import warnings
 from collections.abc import Callable
 
 #: Old module path → new module path (a shim module stays at the old path).
-MOVED_MODULES: dict[str, str] = {}
+MOVED_MODULES: dict[str, str] = {
+    "toolkit.benchmark": "toolkit.bench.evaluation",
+    "toolkit.benchmark_peers": "toolkit.bench.peers",
+    "toolkit.scenarios.demo_plan": "toolkit.demo.plan",
+    "toolkit.solver.hqp_bench": "toolkit.bench.hqp",
+    "toolkit.studies.bench": "toolkit.bench.sweep",
+}
 
-#: Old dotted name → new dotted name, for names that left a module that stays.
+#: Old dotted name → new dotted name, for names that left a module that stays, or a module
+#: split in several (its old path is then a module serving only these names).
 MOVED_NAMES: dict[str, str] = {
+    "toolkit.cli.bench_cmd.STARTUP_COMMANDS": "toolkit.bench.startup.STARTUP_COMMANDS",
+    "toolkit.cli.bench_cmd.StartupTime": "toolkit.bench.startup.StartupTime",
+    "toolkit.cli.bench_cmd.startup_times": "toolkit.bench.startup.startup_times",
+    "toolkit.scenarios.report.GAIN_SWEEP_SUFFIX": "toolkit.demo.orchestration.GAIN_SWEEP_SUFFIX",
+    "toolkit.scenarios.report.ReportRow": "toolkit.demo.rows.ReportRow",
+    "toolkit.scenarios.report.default_jobs": "toolkit.demo.orchestration.default_jobs",
+    "toolkit.scenarios.report.gain_sweeps": "toolkit.demo.orchestration.gain_sweeps",
+    "toolkit.scenarios.report.plan": "toolkit.demo.plan.plan",
+    "toolkit.scenarios.report.render": "toolkit.demo.report.render",
+    "toolkit.scenarios.report.run_all": "toolkit.demo.orchestration.run_all",
+    "toolkit.scenarios.report.run_gain_sweeps": "toolkit.demo.orchestration.run_gain_sweeps",
+    "toolkit.scenarios.report_sections.CONTACT": "toolkit.demo.gain_studies.CONTACT",
+    "toolkit.scenarios.report_sections.GainRow": "toolkit.demo.gain_studies.GainRow",
+    "toolkit.scenarios.report_sections.GainStudy": "toolkit.demo.gain_studies.GainStudy",
+    "toolkit.scenarios.report_sections.extension_reach": (
+        "toolkit.demo.figure_sections.extension_reach"
+    ),
+    "toolkit.scenarios.report_sections.gain_lines": "toolkit.demo.gain_studies.gain_lines",
+    "toolkit.scenarios.report_sections.gain_studies": "toolkit.demo.gain_studies.gain_studies",
+    "toolkit.scenarios.report_sections.run_as_gain_row": (
+        "toolkit.demo.gain_studies.run_as_gain_row"
+    ),
     "toolkit.solver.priority.identity": "toolkit.linalg.identity",
 }
 
@@ -36,18 +66,23 @@ def _warn(old: str, new: str) -> None:
     )
 
 
-def alias_moved_module(old: str) -> None:
+def alias_moved_module(old: str) -> types.ModuleType:
     """Warn that module ``old`` moved and make its import give the new module.
 
-    Called at the top of a shim module: replaces ``sys.modules[old]`` by the new module,
-    so that ``import old`` (after this call returns) is the new module object.
+    Called by a shim module: replaces ``sys.modules[old]`` by the new module, so that
+    ``import old`` gives the new module object.
 
     Args:
-        old: The shim's ``__name__``, a key of :data:`MOVED_MODULES`.
+        old: The shim's ``__spec__.name`` (its dotted path, also under ``python -m``), a
+            key of :data:`MOVED_MODULES`.
+
+    Returns:
+        The new module.
     """
     new = MOVED_MODULES[old]
     _warn(old, new)
-    sys.modules[old] = importlib.import_module(new)
+    module = sys.modules[old] = importlib.import_module(new)
+    return module
 
 
 def moved_names_getattr(module: str) -> Callable[[str], object]:
