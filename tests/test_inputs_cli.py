@@ -265,3 +265,22 @@ def test_samples_that_force_steps_count_in_the_estimate(
         "fewer samples",
     )
     assert "--max-steps 100000" in line
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (("demo", "--jobs", "0"), "--jobs must be in [1, "),
+        (("demo", "--jobs", "100000"), "--jobs must be in [1, "),
+        (("bench", "--repeat", "1000000000"), "--repeat must be in [10, 100000]"),
+        (("bench", "--hqp", "--repeat", "5"), "--repeat must be in [10, 100000]"),
+        (("run", "fig5_2", "--max-steps", "99999999999999999999"), "--max-steps must be at most"),
+    ],
+)
+def test_counts_that_would_run_away_are_refused_up_front(
+    args: tuple[str, ...], words: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "o"
+    result = _main(capsys, *args, *(("--out", str(out)) if args[0] in ("demo", "run") else ()))
+    _refused(result, words)
+    assert not out.exists()

@@ -79,6 +79,20 @@ def _run_startup(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Most evaluations per row (the default is 300): a larger count only makes a run longer.
+MAX_REPEAT = 100_000
+
+
+def _check_repeat(repeat: int) -> None:
+    """Refuse a ``--repeat`` outside [10, :data:`MAX_REPEAT`].
+
+    Raises:
+        InputError: Naming the valid range.
+    """
+    if not 10 <= repeat <= MAX_REPEAT:
+        raise InputError(f"--repeat must be in [10, {MAX_REPEAT}], got {repeat}")
+
+
 def run(args: argparse.Namespace) -> int:
     """Print the table (or JSON)."""
     if args.startup:
@@ -97,13 +111,11 @@ def run(args: argparse.Namespace) -> int:
     if args.hqp:
         from toolkit.bench.hqp import print_bench
 
-        if args.repeat < 10:
-            raise InputError("--repeat must be at least 10")
+        _check_repeat(args.repeat)
         return print_bench(args.repeat, args.peers, args.json)
     from toolkit.bench.evaluation import DEFAULT_ARMS, bench_all, scaling_exponents
 
-    if args.repeat < 10:
-        raise InputError("--repeat must be at least 10")
+    _check_repeat(args.repeat)
     arms = DEFAULT_ARMS if args.arms is None else tuple(a for a in args.arms.split(",") if a)
     if not arms:
         raise InputError("--arms names no arm")

@@ -8,7 +8,12 @@ from pathlib import Path
 
 from toolkit.demo.orchestration import default_jobs, run_all
 from toolkit.demo.rows import ReportRow
+from toolkit.errors import InputError
 from toolkit.text import escape
+
+#: Most worker processes ``--jobs`` may ask for, per core (each holds a model stack and a
+#: Dask worker, a few hundred MB: thousands of them exhaust memory before any run starts).
+JOBS_PER_CORE = 4
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -34,6 +39,14 @@ def run(args: argparse.Namespace) -> int:
         print(escape(line))
         sys.stdout.flush()
 
+    import os
+
+    most = JOBS_PER_CORE * (os.cpu_count() or 1)
+    if not 1 <= args.jobs <= most:
+        raise InputError(
+            f"--jobs must be in [1, {most}] ({JOBS_PER_CORE} per core), got {args.jobs}"
+        )
+
     import logging
 
     import distributed  # noqa: F401  (configures its loggers on import: quiet them after)
@@ -44,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         "(a line per run as it ends; the sweeps' runs are not listed)"
     )
     sys.stdout.flush()
-    rows = run_all(args.out, max(1, args.jobs), progress, force=args.force)
+    rows = run_all(args.out, args.jobs, progress, force=args.force)
     printed = [r for r in rows if r.potential == "printed" and r.name == r.base]
     held = sum(r.metrics["reproduced"] for r in printed)
     done = sum(r.metrics["reproduced"] for r in rows)
