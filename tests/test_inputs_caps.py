@@ -313,3 +313,10 @@ def test_settings_take_numpy_numbers() -> None:
 
     settings = SimulationSettings(np.float64(1.0), dt=np.float64(0.1), samples=np.int64(10))
     assert settings.samples == 10
+
+
+@pytest.mark.parametrize("radius", [math.nan, "x", 0.0, -1.0, 2 * MAX_COORDINATE, math.inf])
+def test_the_link_radius_is_a_bounded_positive_length(radius: object) -> None:
+    model = toolkit.load(ROOT / "tests" / "data" / "lifted_links.urdf")  # no link geometry
+    with pytest.raises(InputError, match="link radius"):
+        CollisionScene(model, [circle([0.6, 0.3], 0.2, "c")], link_radius=radius)  # type: ignore[arg-type]

@@ -6,13 +6,16 @@ from the link's joint to the next joint with a given radius.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import coal
 import numpy as np
 import pinocchio as pin
 
+from toolkit.errors import InputError
 from toolkit.model.planar_model import PlanarModel
+from toolkit.obstacles.shapes import MAX_COORDINATE
 
 #: Radius of a link capsule built from the link's segment when the URDF gives no
 #: cylinder or capsule [m].
@@ -96,7 +99,20 @@ def link_capsules(
     A link whose URDF collision geometry is a cylinder (or capsule) gets a capsule of the
     same radius on the same segment; any other link (meshes, boxes, none) gets the segment
     from its joint to the next joint (the tip for the last link) with ``radius`` [m].
+
+    Raises:
+        InputError: ``radius`` is not a positive number of at most
+            :data:`~toolkit.obstacles.shapes.MAX_COORDINATE` metres.
     """
+    try:
+        value = float(radius)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and 0.0 < value <= MAX_COORDINATE):
+        raise InputError(
+            f"the link radius must be a positive length of at most {MAX_COORDINATE:g} m, "
+            f"got {radius!r}"
+        )
     capsules = []
     for joint_id in range(1, model.dof + 1):
         capsule = _from_urdf(model, joint_id)
