@@ -227,6 +227,7 @@ def test_a_chiaverini_run_says_so() -> None:
 
 
 def test_the_page_quotes_the_values_of_the_constants_it_names() -> None:
+    from toolkit.cli import bench_cmd, demo_cmd
     from toolkit.collision import scene
     from toolkit.io_utils import MAX_INPUT_BYTES
     from toolkit.model import chain, normalise, urdf_tree, xml_numbers
@@ -261,6 +262,8 @@ def test_the_page_quotes_the_values_of_the_constants_it_names() -> None:
         "the 24 (`PAIRS_IN_STEP`)": budget.PAIRS_IN_STEP == 24,
         "500 000 plain steps": budget.DEFAULT_MAX_STEPS == 500_000,
         "10⁷ steps": simulator.MAX_STEPS == 10**7,
+        "[1, 4 per core]": demo_cmd.JOBS_PER_CORE == 4,
+        "[10, 100 000]": bench_cmd.MAX_REPEAT == 100_000,
     }
     for phrase, matches in quoted.items():
         assert phrase in page, phrase
