@@ -221,3 +221,13 @@ def test_any_priority_input_solves_or_raises_a_toolkit_error(
         except ToolkitError:
             return
     assert np.all(np.isfinite(solution.x))
+
+
+@pytest.mark.parametrize("n", [0, -1, 2.5, "3", True])
+def test_the_number_of_variables_is_a_whole_number(n: object) -> None:
+    with pytest.raises(InputError, match="n must be a whole number"):
+        PrioritySolver().solve([PriorityLevel(np.eye(3), np.ones(3))], n)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="n must be a whole number"):
+        HierarchicalQP().solve([], n)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="n must be a whole number"):
+        HQPLevel.build(n)  # type: ignore[arg-type]

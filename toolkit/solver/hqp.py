@@ -357,6 +357,8 @@ class HierarchicalQP:
             QPBackendError: The backend failed on a level's QP (which always has a
                 solution).
         """
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InputError(f"n must be a whole number >= 1, got {n!r}")
         for level in levels:
             if level.n != n:
                 raise InputError(f"level '{level.name}' has {level.n} columns, expected {n}")

@@ -102,6 +102,8 @@ class PrioritySolver:
             InputError: Entries that are not numbers, shapes that do not fit, non-finite
                 entries, or a solution that overflows double precision.
         """
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InputError(f"n must be a whole number >= 1, got {n!r}")
         x = np.zeros(n)
         projector: np.ndarray | None = None  # None: the identity, before any level
         orthogonal = (
