@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 from toolkit.errors import OutputError
 from toolkit.io_utils import write_bytes_atomic
 from toolkit.outputs import MARKER, STAGING_PREFIX, write_file
+from toolkit.scenarios.budget import estimate
 from toolkit.studies import Journal, SweepError, parse_sweep, run_sweep
 from toolkit.studies import engine as engine_module
 from toolkit.studies.estimate import DEFAULT_MAX_TOTAL_STEPS, check_total, estimate_sweep
@@ -279,13 +280,15 @@ def test_the_estimate_counts_steps_and_refuses_beyond_the_cap() -> None:
     variants = resolve(spec)
     todo = {v.identity: v.scenario for v in variants if v.scenario is not None}
     plan = estimate_sweep(variants, todo, workers=2)
-    steps_each = 50  # duration 1 s (the base scenario) at dt = 0.02 s
-    assert (plan.variants, plan.to_run, plan.steps) == (40, 40, 40 * steps_each)
+    each = estimate(variants[0].scenario)  # run's own estimate of one variant
+    assert each.steps == 60  # 20 samples of 1 s / 20 = 0.05 s, each ⌈0.05 / 0.02⌉ = 3 steps
+    assert (plan.variants, plan.to_run, plan.steps) == (40, 40, 40 * 60)
+    assert plan.cpu_s == pytest.approx(40 * each.seconds)
     assert plan.wall_s == pytest.approx(plan.cpu_s / 2)
-    assert "40 variants, 40 to run: 2e+03 steps" in plan.describe()
+    assert "40 variants, 40 to run: 2.4e+03 steps" in plan.describe()
     check_total(plan)  # far below the default cap
-    with pytest.raises(SweepError, match="pass --max-total-steps 2000 to run it anyway"):
-        check_total(plan, max_total_steps=1999)
+    with pytest.raises(SweepError, match="pass --max-total-steps 2400 to run it anyway"):
+        check_total(plan, max_total_steps=2399)
     with pytest.raises(SweepError, match="whole number"):
         check_total(plan, max_total_steps=0)
     assert DEFAULT_MAX_TOTAL_STEPS == 10_000_000

@@ -9,9 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from toolkit.collision.scene import CollisionScene
+from toolkit.collision.scene import MAX_OBSTACLES, CollisionScene
 from toolkit.description.presets import PRESETS
 from toolkit.description.urdf_writer import arm_urdf_string
+from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.loader import load
 from toolkit.model.planar_model import PlanarModel
@@ -99,18 +100,31 @@ def _model(scenario: Scenario) -> PlanarModel:
 
 
 def _obstacles(scenario: Scenario) -> tuple[Obstacle, ...]:
+    """The obstacles of the scenario, each error naming its ``[[obstacles]]`` entry."""
+    if len(scenario.obstacles) > MAX_OBSTACLES:
+        raise ScenarioError(
+            f"{scenario.source}: {len(scenario.obstacles)} [[obstacles]]; at most "
+            f"{MAX_OBSTACLES} (every step computes the distance of every link to every one)"
+        )
     built: list[Obstacle] = []
-    for spec in scenario.obstacles:
-        if spec.shape == "rect":
-            built.append(
-                rectangle(
-                    spec.center, spec.size, math.radians(spec.angle_deg), spec.name, spec.active
+    for index, spec in enumerate(scenario.obstacles):
+        try:
+            if spec.shape == "rect":
+                built.append(
+                    rectangle(
+                        spec.center,
+                        spec.size,
+                        math.radians(spec.angle_deg),
+                        spec.name,
+                        spec.active,
+                    )
                 )
-            )
-        elif spec.shape == "circle":
-            built.append(circle(spec.center, spec.radius, spec.name, spec.active))
-        else:
-            built.append(polygon(spec.vertices, spec.name, spec.active))
+            elif spec.shape == "circle":
+                built.append(circle(spec.center, spec.radius, spec.name, spec.active))
+            else:
+                built.append(polygon(spec.vertices, spec.name, spec.active))
+        except InputError as error:
+            raise ScenarioError(f"{scenario.source}: obstacles[{index}]: {error}") from None
     return tuple(built)
 
 
@@ -139,13 +153,16 @@ def build(scenario: Scenario) -> RunSetup:
             f"{where}: [arm].q0_deg[{i}] = {arm['q0_deg'][i]} is outside the limit "
             f"±{math.degrees(q_max[i]):.6g}°"
         )
-    reach = float(np.sum(model.link_lengths))
+    reach, base = model.reach, model.base_position
     for key in ("start", "end"):
-        point = np.array(scenario.trajectory[key])
-        if np.linalg.norm(point) > reach:
+        point = np.array(scenario.trajectory[key], dtype=float)
+        distance = float(np.linalg.norm(point - base))
+        if distance > reach:
+            shown_distance, shown_reach = _distinct(distance, reach)
+            centre = "" if not np.any(base) else f" from the first joint at {_plain(base)}"
             raise ScenarioError(
-                f"{where}: [trajectory].{key} {list(point)} is out of reach "
-                f"(|r| = {np.linalg.norm(point):.4g} m > {reach:.4g} m, the arm's length)"
+                f"{where}: [trajectory].{key} {_plain(point)} is out of reach "
+                f"(|r| = {shown_distance} m{centre} > {shown_reach} m, the arm's in-plane reach)"
             )
     trajectory = straight_line(
         scenario.trajectory["start"],
@@ -210,6 +227,20 @@ def build(scenario: Scenario) -> RunSetup:
         qd0,
         q_max,
     )
+
+
+def _plain(values: np.ndarray) -> str:
+    """A vector as plain numbers, ``[1.5, 0.25]`` (never ``np.float64(1.5)``)."""
+    return "[" + ", ".join(repr(float(v) + 0.0) for v in values) + "]"
+
+
+def _distinct(a: float, b: float) -> tuple[str, str]:
+    """``a`` and ``b`` with the fewest significant digits (at least 4) that tell them apart."""
+    for digits in range(4, 18):
+        shown = f"{a:.{digits}g}", f"{b:.{digits}g}"
+        if shown[0] != shown[1]:
+            return shown
+    return repr(a), repr(b)
 
 
 def _per_joint(scenario: Scenario, key: str, n: int) -> np.ndarray:

@@ -1,8 +1,9 @@
 """What a sweep will cost, estimated before it runs, and the cap that refuses huge ones.
 
-Each variant's steps come from :func:`toolkit.scenarios.budget.estimate` (the same estimate
-``run`` gives before it starts); a sweep adds those of the variants it has still to run
-and divides the wall time among its workers. A sweep above
+Each variant's steps and CPU time come from :func:`toolkit.scenarios.budget.estimate` (the
+same estimate ``run`` gives before it starts: steps, and the cost of a step with that many
+obstacle–link pairs); a sweep adds those of the variants it has still to run and divides
+the wall time among its workers. A sweep above
 :data:`DEFAULT_MAX_TOTAL_STEPS` steps in all is refused before anything runs, unless the
 caller raises the cap (``sweep --max-total-steps N``).
 """
@@ -13,13 +14,13 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from toolkit.scenarios.budget import DEFAULT_MAX_STEPS, SECONDS_PER_STEP, estimate
+from toolkit.scenarios.budget import DEFAULT_MAX_STEPS, estimate
 from toolkit.scenarios.schema import Scenario
 from toolkit.studies.spec import SweepError
 from toolkit.studies.variants import Variant
 
 #: Steps a sweep may take in all unless asked for more: 20 runs at ``run``'s own cap,
-#: about 14 h of CPU at :data:`~toolkit.scenarios.budget.SECONDS_PER_STEP`.
+#: about 14 h of CPU at :data:`~toolkit.scenarios.budget.SECONDS_PER_STEP` each.
 DEFAULT_MAX_TOTAL_STEPS = 20 * DEFAULT_MAX_STEPS
 
 
@@ -40,7 +41,7 @@ class SweepEstimate:
         variants: Every variant of the sweep.
         to_run: Variants without a result yet (the ones this call runs).
         steps: Their steps in all (lower bounds for adaptive integrators).
-        cpu_s: ``steps × SECONDS_PER_STEP`` [s].
+        cpu_s: The variants' estimated CPU time, added up [s].
         workers: Worker processes the wall time is shared among.
     """
 
@@ -60,7 +61,7 @@ class SweepEstimate:
         return (
             f"{self.variants} variants, {self.to_run} to run: {self.steps:.3g} steps, about "
             f"{_duration(self.cpu_s)} of CPU ({_duration(self.wall_s)} on {self.workers} "
-            f"worker(s) at {SECONDS_PER_STEP * 1e3:.0f} ms per step)"
+            "worker(s))"
         )
 
 
@@ -68,8 +69,9 @@ def estimate_sweep(
     variants: Sequence[Variant], todo: Mapping[str, Scenario], workers: int
 ) -> SweepEstimate:
     """The estimate of running ``todo`` (identity → scenario) of ``variants``."""
-    steps = sum(estimate(scenario).steps for scenario in todo.values())
-    return SweepEstimate(len(variants), len(todo), steps, steps * SECONDS_PER_STEP, workers)
+    each = [estimate(scenario) for scenario in todo.values()]
+    steps = sum(e.steps for e in each)
+    return SweepEstimate(len(variants), len(todo), steps, sum(e.seconds for e in each), workers)
 
 
 def check_total(plan: SweepEstimate, max_total_steps: int | None = None) -> None:
