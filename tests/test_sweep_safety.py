@@ -53,7 +53,11 @@ def client() -> Iterator[Client]:
     """One in-process worker thread: a variant costs its simulation alone."""
     with (
         LocalCluster(
-            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+            n_workers=1,
+            threads_per_worker=1,
+            processes=False,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # no fixed port taken
         ) as cluster,
         Client(cluster) as active,
     ):
@@ -318,7 +322,7 @@ def test_an_http_server_is_not_taken_for_a_scheduler(
     thread.start()
     try:
         address = f"tcp://127.0.0.1:{server.server_address[1]}"
-        with pytest.raises(SweepError, match=r"127\.0\.0\.1.*(did not answer|not as a Dask)"):
+        with pytest.raises(SweepError, match=r"127\.0\.0\.1.*(answered within|not as a Dask)"):
             run_sweep(parse_sweep(THREE, "tiny.toml"), tmp_path / "out", scheduler=address)
     finally:
         server.shutdown()

@@ -36,12 +36,14 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--max-steps",
         type=int,
-        help="step cap of one variant, as for run (a variant above it is an invalid row)",
+        help="step cap of one variant, as run's --max-steps (default: run's own cap); "
+        "a variant above it is an invalid row",
     )
     parser.add_argument(
         "--max-total-steps",
         type=int,
-        help="cap on the steps of all variants to run (default 10^7; the estimate is printed)",
+        help="cap on the steps of all variants to run (default: DEFAULT_MAX_TOTAL_STEPS of "
+        "toolkit.studies.estimate); the estimate is printed before anything runs",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument(

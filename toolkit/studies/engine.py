@@ -187,8 +187,8 @@ def probe_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
         reply = asyncio.run(asyncio.wait_for(_identity(address, timeout), timeout))
     except TimeoutError:
         raise SweepError(
-            f"the Dask scheduler at {address} did not answer within {timeout:.0f} s "
-            "(is it a Dask scheduler?)"
+            f"cannot reach the Dask scheduler at {address}: no Dask scheduler answered within "
+            f"{timeout:.0f} s (is one running there?)"
         ) from None
     except (OSError, ValueError, TypeError, EOFError) as error:
         raise SweepError(f"cannot reach the Dask scheduler at {address} ({error})") from None
