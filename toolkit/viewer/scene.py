@@ -27,7 +27,7 @@ from toolkit.obstacles.shapes import Circle, Obstacle, Polygon, Rectangle
 
 LOGGER = logging.getLogger(__name__)
 
-#: Colours of obstacles (the thesis's figures): active green, inactive red.
+#: Colours of the obstacles, as in the thesis's figures: active green, inactive red.
 ACTIVE_RGB = 0x2E9D4A
 INACTIVE_RGB = 0xD64541
 #: Thickness of the obstacle slabs drawn along the plane normal [m].
@@ -38,7 +38,7 @@ _CYLINDER_TO_Y = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 
 
 
 def safe_name(name: str, index: int) -> str:
-    """A scene-node name: only [A-Za-z0-9_.-], prefixed by its index so it is unique."""
+    """A scene-node name: only ``[A-Za-z0-9_.-]``, prefixed by its index so it is unique."""
     return f"{index:02d}_{_UNSAFE.sub('_', name)[:40]}"
 
 
