@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup browser test lint format pytest demo urdf validate bench notebooks clean
+.PHONY: setup browser test lint format pytest docs docs-check demo urdf validate bench notebooks clean
 
 setup: $(STAMP)
 
@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools (the first time: a few minutes, about 1 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --progress-bar on -e ".[dev,notebooks,qp]"
+	$(BIN)/python -m pip install --progress-bar on -e ".[dev,notebooks,qp,docs]"
 	touch $(STAMP)
 
 lint: setup
@@ -44,9 +44,22 @@ browser:
 PYTEST_WORKERS ?= 2
 
 pytest: setup browser
-	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS)
+	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS) --ignore=tests/test_docs_site.py
 
-test: lint pytest
+# The documentation site, offline, into out/docs; any warning fails it (docs/contributing.md).
+# It renders the executed notebooks the test suite leaves in out/executed-notebooks (so it
+# comes after pytest in `make test`), executing once, cached, any that are missing.
+# out/docs-cache keeps Sphinx's environment: a rebuild with nothing changed takes seconds.
+SPHINX := $(BIN)/python -m sphinx -b html -W --keep-going -n -q -d out/docs-cache/doctrees
+
+docs: setup
+	$(SPHINX) docs out/docs
+
+# The built site in headless Chromium: every page type renders, no console error, no request.
+docs-check: docs browser
+	$(BIN)/python -m pytest -q -n 0 tests/test_docs_site.py
+
+test: lint pytest docs docs-check
 
 urdf: setup
 	$(BIN)/python -m toolkit urdf --out urdf
@@ -64,4 +77,4 @@ notebooks: setup
 	$(BIN)/python notebooks/run_notebooks.py --html out/notebooks notebooks/*.ipynb
 
 clean:
-	rm -rf $(VENV) out build .pytest_cache .ruff_cache .mypy_cache .hypothesis *.egg-info
+	rm -rf $(VENV) out build docs/notebooks docs/reference/generated .pytest_cache .ruff_cache .mypy_cache .hypothesis *.egg-info

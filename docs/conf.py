@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 project = "planar-priority-toolkit"
 author = "planar-priority-toolkit authors"
-copyright = "the planar-priority-toolkit authors, MIT licence"  # noqa: A001 (Sphinx's name)
+copyright = "the planar-priority-toolkit authors, MIT licence"
 
 extensions = [
     "myst_nb",  # MyST Markdown pages and the notebooks (includes myst_parser)
@@ -88,8 +88,7 @@ html_extra_path = [str(OUT / "docs-cache" / "extra")]
 html_last_updated_fmt = None
 html_copy_source = False
 html_show_sourcelink = False
-# A glob after explicit entries may find nothing new (tutorials/*, until a third tutorial).
-suppress_warnings = ["myst.header", "toc.empty_glob"]
+suppress_warnings = ["myst.header"]
 
 
 def _write_if_changed(path: Path, data: bytes) -> None:
@@ -116,7 +115,9 @@ def _for_the_site(notebook: Any) -> Any:
     notebook = copy.deepcopy(notebook)
     for cell in notebook.cells:
         if cell.cell_type == "markdown":
-            cell.source = _EXPORT_LINK.sub(r"\1 (written into `\2` by a run of the notebook)", cell.source)
+            cell.source = _EXPORT_LINK.sub(
+                r"\1 (written into `\2` by a run of the notebook)", cell.source
+            )
     return notebook
 
 

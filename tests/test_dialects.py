@@ -236,7 +236,7 @@ def test_drake_joint_elements_are_refused_and_other_extensions_ignored() -> None
 
 
 def test_gravity_in_world_coordinates_pulls_down_whatever_the_plane() -> None:
-    # The pendulum swings about +y: e1 = x, e2 = n × e1 = −z (README's worked example).
+    # The pendulum swings about +y: e1 = x, e2 = n × e1 = −z (the worked example of docs/howto/third-party-urdf.md).
     path = DATA / "drake_pendulum.urdf"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -408,9 +408,9 @@ def test_mimic_off_the_chain_with_zero_offset_is_locked_like_any_branch() -> Non
         load(planar.format(offset="0").replace('joint="a"', 'joint="nothing"'), tip="l2")
 
 
-def test_readme_table_of_dialects_is_the_code_table() -> None:
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    assert markdown_table() in readme
+def test_docs_table_of_dialects_is_the_code_table() -> None:
+    page = Path(__file__).parents[1] / "docs" / "howto" / "third-party-urdf.md"
+    assert markdown_table() in page.read_text(encoding="utf-8")
 
 
 _FEATURES = ("namespace", "implicit_world", "no_limit", "inverted", "no_effort", "continuous")

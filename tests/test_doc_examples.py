@@ -24,7 +24,9 @@ PAGES = sorted(
 )
 
 #: A fenced block: its fence, its info string (the language) and its body.
-FENCE = re.compile(r"^(?P<fence>```+|~~~+)(?P<info>[^\n`]*)\n(?P<body>.*?)^(?P=fence)[ \t]*$", re.M | re.S)
+FENCE = re.compile(
+    r"^(?P<fence>```+|~~~+)(?P<info>[^\n`]*)\n(?P<body>.*?)^(?P=fence)[ \t]*$", re.M | re.S
+)
 
 
 def blocks(text: str) -> list[tuple[str, int, str]]:
@@ -60,5 +62,5 @@ def test_examples_run(page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatc
         if language != "python":
             continue
         compiled = compile("\n" * line + code, f"{page.relative_to(ROOT)}", "exec")
-        exec(compiled, namespace)  # noqa: S102 (running the page's examples is the test)
+        exec(compiled, namespace)
     assert os.getcwd() == str(tmp_path)

@@ -38,8 +38,9 @@ def test_every_entry_names_a_test_that_exists_or_says_why_none_can() -> None:
         assert name.split("[")[0] in _test_names(ROOT / file), entry.test
 
 
-def test_the_readme_holds_the_table() -> None:
-    assert errata_table() in (ROOT / "README.md").read_text(encoding="utf-8")
+def test_the_errata_page_holds_the_table() -> None:
+    page = ROOT / "docs" / "results" / "errata.md"
+    assert errata_table() in page.read_text(encoding="utf-8")
 
 
 def test_printed_a10_is_not_a_homogeneous_transform() -> None:

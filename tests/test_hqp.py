@@ -78,7 +78,7 @@ def test_a_lower_level_never_changes_a_higher_levels_optimal_slack():
 
 
 #: Feasibility the active-set backends reach (the iterative ones, osqp and proxsuite, stop
-#: at "maximum iterations" or "primal infeasible" on some of these problems: see the README).
+#: at "maximum iterations" or "primal infeasible" on some of these problems: see docs/results/performance.md).
 FEASIBILITY = {"daqp": 1e-8, "quadprog": 1e-8}
 
 

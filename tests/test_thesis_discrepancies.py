@@ -1,4 +1,4 @@
-"""What explains the printed values that the toolkit does not reproduce (see the README).
+"""What explains the printed values that the toolkit does not reproduce (see docs/results/validation.md).
 
 These tests do not touch the toolkit's results: they recompute the thesis's numbers under
 the explanation found for them, to show that the explanation holds at the printed precision.

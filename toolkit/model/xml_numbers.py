@@ -16,7 +16,7 @@ from toolkit.errors import UrdfSyntaxError
 
 _NUMBER = re.compile(r"^[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?$")
 
-#: Largest |length| accepted in an origin [m]: with at most
+#: Largest |length| accepted in an origin [m]. With at most
 #: :data:`~toolkit.model.urdf_tree.MAX_LINKS` links, reaches stay below 1e10 m and every
 #: entry of M(q) and c(q, q̇) stays finite for any joint speed below 1e100.
 MAX_LENGTH = 1.0e6
