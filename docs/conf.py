@@ -195,6 +195,12 @@ _MODULE_PAGE = """{title}
    :ignore-module-all:
 """
 
+_CONSTANT = """
+.. py:data:: {name}
+
+   Re-exported by its package; no ``#:`` comment documents it.
+"""
+
 _SUBMODULES = """
 .. toctree::
    :caption: Modules
@@ -202,6 +208,36 @@ _SUBMODULES = """
 
 {entries}
 """
+
+
+def _undocumented_constants(names: list[str]) -> dict[str, list[str]]:
+    """Public constants (in a package's ``__all__``) that autodoc would leave out.
+
+    ``:undoc-members:`` brings every function and class a module defines, but a constant only
+    when a ``#:`` comment documents it. Each constant a package re-exports without one is
+    listed under the module that assigns it, to be documented there by name.
+    """
+    import importlib
+
+    from sphinx.pycode import ModuleAnalyzer
+
+    modules = {name: importlib.import_module(name) for name in names}
+    found: dict[str, list[str]] = {}
+    for package in modules.values():
+        for public in getattr(package, "__all__", ()):
+            obj = getattr(package, public)
+            if hasattr(obj, "__qualname__") or isinstance(obj, type(sys)):
+                continue  # a function, class or module: documented where it is defined
+            assignment = re.compile(rf"^{re.escape(public)}\s*(:[^=]*)?=", re.M)
+            for name, module in modules.items():
+                if vars(module).get(public) is not obj or module.__file__ is None:
+                    continue
+                if not assignment.search(Path(module.__file__).read_text(encoding="utf-8")):
+                    continue  # imported here, assigned elsewhere
+                documented = ModuleAnalyzer.for_module(name).find_attr_docs()
+                if ("", public) not in documented and public not in found.get(name, []):
+                    found.setdefault(name, []).append(public)
+    return found
 
 
 def write_api_pages() -> None:
@@ -216,8 +252,11 @@ def write_api_pages() -> None:
     folder = DOCS / "reference" / "generated"
     folder.mkdir(parents=True, exist_ok=True)
     names = _modules("toolkit")
+    constants = _undocumented_constants(names)
     for name in names:
         page = _MODULE_PAGE.format(title=f"``{name}``", underline="=" * (len(name) + 4), name=name)
+        for constant in constants.get(name, []):
+            page += _CONSTANT.format(name=f"{name}.{constant}")
         children = [n for n in names if n.rpartition(".")[0] == name]
         if children:
             page += _SUBMODULES.format(entries="\n".join(f"   {child}" for child in children))

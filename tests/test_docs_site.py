@@ -47,6 +47,11 @@ def _notebook_page() -> Path:
     return pages[0]
 
 
+#: What Chromium's software GL driver says of its own speed on a 3-D page (a ReadPixels stall):
+#: a note of the emulated GPU, written to the page's console, not a message of the page.
+GL_DRIVER_NOTE = "GL Driver Message (OpenGL, Performance"
+
+
 def _open(page: Path | str, budget_ms: int = 8000) -> tuple[str, list[str], list[str]]:
     """Load ``page`` behind the proxy: (DOM, console messages, requests that left)."""
     trap = ProxyTrap()
@@ -60,6 +65,9 @@ def _open(page: Path | str, budget_ms: int = 8000) -> tuple[str, list[str], list
                 "--window-size=1200,900",
                 f"--virtual-time-budget={budget_ms}",
                 "--enable-logging=stderr",
+                # WebGL on Chromium's software renderer, asked for, not fallen back to (the
+                # fallback prints a deprecation notice to the console of every 3-D page)
+                "--enable-unsafe-swiftshader",
                 "--v=0",
                 f"--proxy-server=http://127.0.0.1:{trap.port}",
                 "--proxy-bypass-list=<-loopback>",
@@ -70,7 +78,11 @@ def _open(page: Path | str, budget_ms: int = 8000) -> tuple[str, list[str], list
         assert result.returncode == 0, result.stderr[-500:]
     finally:
         trap.close()
-    console = [line for line in result.stderr.splitlines() if ":CONSOLE" in line]
+    console = [
+        line
+        for line in result.stderr.splitlines()
+        if ":CONSOLE" in line and GL_DRIVER_NOTE not in line
+    ]
     return result.stdout, console, trap.page_requests()
 
 
@@ -200,5 +212,5 @@ def test_every_public_name_has_an_api_entry_with_its_docstring() -> None:
                 entries = {e for e in entries if e.rpartition(".")[2] == name}
             if not entries & documented:
                 missing.append(f"{package.__name__}.{name}")
-    assert missing == []
-    assert undocumented == []
+    assert missing == [], ", ".join(missing)
+    assert undocumented == [], ", ".join(undocumented)

@@ -62,6 +62,7 @@ ARM3S = planar_arm(
     source="Section 5.3.1 (masses chosen: 10 kg/m)",
 )
 
+#: The thesis's arms by name: ``arm3``, ``arm3s``, ``arm4``, ``arm6``, ``arm7``.
 PRESETS: dict[str, ArmSpec] = {arm.name: arm for arm in (ARM3, ARM3S, ARM4, ARM6, ARM7)}
 
 

@@ -185,6 +185,7 @@ class Polygon:
         return bool(np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= -1e-12))
 
 
+#: Any obstacle in the plane: a rectangle, a circle or a convex polygon.
 Obstacle = Rectangle | Circle | Polygon
 
 

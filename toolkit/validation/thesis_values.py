@@ -19,6 +19,7 @@ class PrintedValue(NamedTuple):
     rows: tuple[tuple[str, ...], ...]
 
 
+#: The matrices and vectors of eqs. (3.73)–(3.84) as the thesis prints them.
 PRINTED: tuple[PrintedValue, ...] = (
     PrintedValue(
         "3.73",
