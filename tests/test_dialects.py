@@ -241,7 +241,7 @@ def test_drake_joint_elements_are_refused_and_other_extensions_ignored() -> None
 
 
 def test_gravity_in_world_coordinates_pulls_down_whatever_the_plane() -> None:
-    # The pendulum swings about +y: e1 = x, e2 = n × e1 = −z (README's worked example).
+    # The pendulum swings about +y: e1 = x, e2 = n × e1 = −z (the worked example of docs/howto/third-party-urdf.md).
     path = DATA / "drake_pendulum.urdf"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -413,9 +413,10 @@ def test_mimic_off_the_chain_with_zero_offset_is_locked_like_any_branch() -> Non
         load(planar.format(offset="0").replace('joint="a"', 'joint="nothing"'), tip="l2")
 
 
-def test_the_page_of_inputs_and_limits_holds_the_code_table_of_dialects() -> None:
-    page = Path(__file__).parents[1] / "docs" / "howto" / "inputs-and-limits.md"
-    assert markdown_table() in page.read_text(encoding="utf-8")
+@pytest.mark.parametrize("page", ["howto/third-party-urdf.md", "howto/inputs-and-limits.md"])
+def test_docs_table_of_dialects_is_the_code_table(page: str) -> None:
+    text = (Path(__file__).parents[1] / "docs" / page).read_text(encoding="utf-8")
+    assert markdown_table() in text
 
 
 _FEATURES = ("namespace", "implicit_world", "no_limit", "inverted", "no_effort", "continuous")

@@ -1,6 +1,6 @@
 """Redundancy resolution of planar serial manipulators by task priority.
 
-Public API (see the README for a tour):
+Public API (a tour: docs/reference/public-api.md):
 
 - :func:`load` — any planar URDF into a :class:`PlanarModel`;
 - :func:`load_preset` — one of the thesis's arms;

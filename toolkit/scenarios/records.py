@@ -28,7 +28,7 @@ class ObstacleSpec:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A checked scenario (see the module docstring and the README for the keys)."""
+    """A checked scenario (its keys: docs/howto/write-a-scenario.md)."""
 
     name: str
     description: str

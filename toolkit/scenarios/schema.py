@@ -1,7 +1,7 @@
 """Scenario files (TOML): the schema, read strictly, every error naming its key.
 
 A scenario is data: the arm, the desired line, the obstacles, the control law and the
-integration settings. See the README ("Scenario files") for every key.
+integration settings. See docs/howto/write-a-scenario.md for every key.
 
 This module parses a whole file; the pieces it is made of live beside it:
 :mod:`~toolkit.scenarios.records` (:class:`Scenario`, :class:`ObstacleSpec`,

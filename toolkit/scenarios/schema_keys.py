@@ -1,7 +1,7 @@
 """The keys a scenario file may hold, table by table, and the values some of them may take.
 
 What :mod:`toolkit.scenarios.schema` accepts: an unknown key is an error that lists these.
-See the README ("Scenario files") for what each key means.
+See docs/howto/write-a-scenario.md for what each key means.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ QP library itself (qpsolvers' ``Problem`` / TSID's ``SolverHQP`` split):
 .. math:: \min_y \tfrac12 y^T P y + c^T y \quad \text{s.t.} \quad G y \le h
 
 Backends: ``"quadprog"`` (Goldfarb–Idnani dual active set, the default: the fastest on the
-problems a control step poses, and exact to rounding; see the README, "Hierarchical QP"),
+problems a control step poses, and exact to rounding; see docs/explanation/hqp.md),
 ``"daqp"`` (dual active set, also exact), ``"proxsuite"`` (proximal augmented Lagrangian)
 and ``"osqp"`` (ADMM); the last two are iterative and meet their tolerances only.
 """

@@ -1,8 +1,8 @@
 """Every printed number, caption and equation of the thesis the project found inconsistent.
 
-One table, shown in the README and in ``out/REPORT.md`` (a test holds the README's copy equal
-to :func:`errata_table`). Each entry names its evidence and the test that shows it; an entry
-that is a reading of the text alone says so.
+One table, shown in docs/results/errata.md and in ``out/REPORT.md`` (a test holds the
+page's copy equal to :func:`errata_table`). Each entry names its evidence and the test that
+shows it; an entry that is a reading of the text alone says so.
 """
 
 from __future__ import annotations
@@ -148,7 +148,7 @@ ERRATA: tuple[Erratum, ...] = (
 
 
 def errata_table() -> str:
-    """The Markdown table of :data:`ERRATA` (the README holds the same text)."""
+    """The Markdown table of :data:`ERRATA` (docs/results/errata.md holds the same text)."""
     lines = [
         "| where | printed | what follows | evidence | test |",
         "| --- | --- | --- | --- | --- |",
