@@ -34,7 +34,7 @@ import pinocchio as pin
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
 from toolkit.errors import InputError, ToolkitError
 from toolkit.model.planar_model import PlanarModel
-from toolkit.obstacles.shapes import Obstacle
+from toolkit.obstacles.shapes import Circle, Obstacle
 
 #: Convergence tolerance of coal's GJK (separated pairs) [m].
 GJK_TOLERANCE = 1e-12
@@ -212,15 +212,18 @@ class CollisionScene:
                 self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
                 self._pairs.append((i, k))
         self._link_geometry_ids = tuple(link_ids)
+        #: (first, second) geometry ids of every pair, as arrays (the broad phase's map).
+        pair_ids = np.array(self._pairs, dtype=int).reshape(-1, 2)
+        self._pair_ids = (pair_ids[:, 0], pair_ids[:, 1])
         #: Bounding radii of the capsules and obstacles [m] (the broad phase).
         self._link_bounds = np.array([0.5 * c.length + c.radius for c in self.capsules])
         centers, bounds = [], []
         for obstacle in self.obstacles:
-            vertices = obstacle.vertices()
-            center = np.mean(vertices, axis=0) if not hasattr(obstacle, "radius") else None
-            if center is None:
-                center, bound = obstacle.center, float(obstacle.radius)  # type: ignore[union-attr]
+            if isinstance(obstacle, Circle):
+                center, bound = obstacle.center, float(obstacle.radius)
             else:
+                vertices = obstacle.vertices()
+                center = np.mean(vertices, axis=0)
                 bound = float(np.max(np.linalg.norm(vertices - center, axis=1)))
             centers.append(center)
             bounds.append(bound)
@@ -319,7 +322,13 @@ class CollisionScene:
             pin.computeDistances(self.geometry_model, self.geometry_data)
             return None
         model, data = self.geometry_model, self.geometry_data
-        return [pin.computeDistance(model, data, int(k)) for k in near]
+        active = np.zeros((len(model.geometryObjects),) * 2, dtype=bool)
+        first, second = self._pair_ids
+        active[first[near], second[near]] = True
+        data.setActiveCollisionPairs(model, active, True)
+        pin.computeDistances(model, data)  # the active (near) pairs only
+        results = self._result_objects()
+        return [results[k] for k in near]
 
     def _require_in_plane(self, flat_normal: np.ndarray, distance: np.ndarray) -> None:
         """Raise :class:`DistanceError` when a pair's normal (pairs × 3) leaves the plane."""
@@ -451,7 +460,7 @@ class CollisionScene:
         # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
         # (2-D products throughout: a stacked matmul would call BLAS once per link.)
         J = np.asarray(model_data.J).reshape(6, -1)
-        rows = slice(None) if far is None else np.flatnonzero(~far)
+        rows = np.arange(pairs) if far is None else np.flatnonzero(~far)
         p1, normal = flat_p1[rows], flat_normal[rows]
         moment = np.empty((len(p1), 3))  # p₁ × n, component by component (as kinematics' cross)
         p1x, p1y, p1z = p1.T

@@ -16,6 +16,7 @@ import numpy as np
 
 from toolkit.description.arm_spec import ArmSpec
 from toolkit.model.planar_model import PlanarModel
+from toolkit.obstacles.shapes import Rectangle
 from toolkit.scenarios.records import ObstacleSpec, Scenario
 from toolkit.scenarios.worlds import JOINT_LIMIT, make_world
 from toolkit.tasks import PlanarPoseTask, PointTask, Task, TipPositionTask
@@ -83,7 +84,8 @@ def expand_world(scenario: Scenario) -> Scenario:
             size=tuple(float(v) for v in o.size),
             angle_deg=math.degrees(o.angle),
         )
-        for o in world.obstacles  # every wall is a Rectangle
+        for o in world.obstacles
+        if isinstance(o, Rectangle)  # every wall is one
     )
     trajectory = {k: v for k, v in timing.items() if k != "kind"} | path_record(world.path)
     arm_record = {

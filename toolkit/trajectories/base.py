@@ -24,9 +24,20 @@ class Path(Protocol):
         duration: T [time unit].
     """
 
-    start: np.ndarray
-    end: np.ndarray
-    duration: float
+    @property
+    def start(self) -> np.ndarray:
+        """r_d(0) [m]."""
+        ...
+
+    @property
+    def end(self) -> np.ndarray:
+        """r_d(T) [m]."""
+        ...
+
+    @property
+    def duration(self) -> float:
+        """T [time unit]."""
+        ...
 
     def position(self, t: float) -> np.ndarray:
         """r_d(t) [m]."""
