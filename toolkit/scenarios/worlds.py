@@ -194,6 +194,11 @@ def horn(
     _check(n, width_scale, travel, duration)
     w = 1.0 / n
     eps = width_scale * math.log(n) / n
+    if math.pi * eps >= 1.0:
+        raise InputError(
+            f"horn: ε = {eps:.4g} m ≥ 1/π shrinks the inner wall's segments w(1 − πε) to "
+            "nothing (width_scale too large)"
+        )
     walls: list[Obstacle] = []
     for sign, side, name in ((-1.0, -1.0, "outer"), (1.0, 1.0, "inner")):
         scale = w * (1.0 - sign * math.pi * eps)
