@@ -77,34 +77,37 @@ def markdown(rows_by_world: dict[str, list[dict[str, Any]]]) -> str:
 
 
 def cost_figure(rows_by_world: dict[str, list[dict[str, Any]]]) -> bytes:
-    """PNG: wall time per step against n at OMPL's width, per world, with n and n^1.5 guides."""
+    """PNG: wall time per step against n at OMPL's width, per world, with n and n^1.5 guides.
+
+    The guides start at the smallest n's cheapest step and run over a decade of n.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(figsize=(6.0, 4.2))
-    ns: list[int] = []
+    firsts: list[tuple[int, float]] = []
     for world, rows in rows_by_world.items():
         points = sorted(
-            (r["world.n"], step_cost(r))
+            (r["world.n"], 1e3 * cost)
             for r in rows
-            if r["world.width_scale"] == 1.0 and step_cost(r) is not None
+            if r["world.width_scale"] == 1.0 and (cost := step_cost(r)) is not None
         )
         if points:
             x, y = zip(*points, strict=True)
-            axes.loglog(x, [1e3 * v for v in y], "o-", label=world)
-            ns += list(x)
-    if ns:
-        low, high = min(ns), max(ns)
-        ref = [low, high]
+            axes.loglog(x, y, "o-", label=world)
+            firsts.append(points[0])
+    if firsts:
+        low, base = min(firsts)
+        ref = [low, 10 * low]
         for power, style in ((1.0, ":"), (1.5, "--")):
             axes.loglog(
                 ref,
-                [(v / low) ** power for v in ref],
+                [base * (v / low) ** power for v in ref],
                 "k" + style,
                 lw=0.8,
-                label=f"n^{power:g} (from 1 ms)",
+                label=f"n^{power:g}",
             )
     axes.set_xlabel("links n")
     axes.set_ylabel("wall time per step [ms]")
