@@ -200,3 +200,76 @@ def _world_scenario(**world: object) -> dict:
 def test_bad_world_tables_are_refused(change: dict, words: str) -> None:
     with pytest.raises(ScenarioError, match=words):
         parse_mapping(_world_scenario() | change)
+
+
+def _arm4(trajectory: dict, **extra: object) -> dict:
+    return {
+        "name": "paths",
+        "arm": {"preset": "arm4", "q0_deg": [10, 25, 50, -55]},
+        "trajectory": {"duration": 1.0} | trajectory,
+        "control": {"level": "acceleration"},
+    } | extra
+
+
+def test_path_kinds_pose_and_point_tasks_build_from_a_scenario() -> None:
+    from toolkit.scenarios.build import build
+    from toolkit.tasks import PlanarPoseTask, PointTask
+    from toolkit.trajectories import CircularArc, Polyline, Spline
+
+    arc = {
+        "kind": "arc",
+        "center": [0.8, 0.5],
+        "radius": 0.3,
+        "start_angle_deg": 0,
+        "end_angle_deg": 60,
+        "angle_deg": [0, 30],
+        "profile": "trapezoidal",
+    }
+    point = {"kind": "point", "frame": "link2", "target": [0.4, 0.3], "axes": ["y"], "priority": 0}
+    setup = build(parse_mapping(_arm4(arc, tasks=[point])))
+    names = [task.name for task in setup.controller.tasks]
+    assert names[:2] == ["point_link2", "tip_pose"]
+    assert isinstance(setup.controller.tasks[0], PointTask)
+    assert isinstance(setup.controller.tasks[1], PlanarPoseTask)
+    assert isinstance(setup.trajectory, CircularArc)
+    assert np.allclose(setup.scenario.trajectory["start"], (1.1, 0.5))
+    for kind, cls in (("polyline", Polyline), ("spline", Spline)):
+        waypoints = {"kind": kind, "waypoints": [[1.0, 0.5], [1.1, 0.4], [1.0, 0.2]]}
+        assert isinstance(build(parse_mapping(_arm4(waypoints))).trajectory, cls)
+
+
+@pytest.mark.parametrize(
+    ("trajectory", "words"),
+    [
+        (
+            {
+                "kind": "arc",
+                "center": [0, 0],
+                "radius": 1.0,
+                "start_angle_deg": 0,
+                "end_angle_deg": 0,
+            },
+            "must differ",
+        ),
+        ({"kind": "arc", "start": [0, 0]}, "unknown key 'start'"),
+        ({"kind": "spline", "waypoints": [[0, 0], [1, 1]]}, "at least 3"),
+        ({"kind": "polyline", "waypoints": [[0, 0], [0, 0]]}, "must differ"),
+        ({"kind": "helix"}, "valid: line, arc"),
+        ({"start": [1, 0], "end": [1, 1], "profile": "quintic"}, "trapezoidal"),
+    ],
+)
+def test_bad_paths_in_scenarios_are_refused(trajectory: dict, words: str) -> None:
+    with pytest.raises(ScenarioError, match=words):
+        parse_mapping(_arm4(trajectory))
+
+
+def test_bad_point_tasks_in_scenarios_are_refused() -> None:
+    line = {"start": [1.0, 0.5], "end": [1.0, 0.4]}
+    for task, words in (
+        ({"frame": "link2", "target": [0, 0], "axes": ["z"]}, "axes"),
+        ({"frame": "link2", "target": [0, 0], "priority": 3}, "priority"),
+        ({"frame": "link2"}, "target"),
+        ({"frame": "link2", "target": [0, 0], "gain": 1}, "unknown key 'gain'"),
+    ):
+        with pytest.raises(ScenarioError, match=words):
+            parse_mapping(_arm4(line, tasks=[task]))
