@@ -1,17 +1,5 @@
-"""Desired tip paths: straight lines, circular arcs, polylines and splines, with timing laws."""
+"""Desired tip trajectories."""
 
-from toolkit.trajectories.base import Path
-from toolkit.trajectories.curves import CircularArc, Polyline, Spline
 from toolkit.trajectories.straight_line import StraightLine, straight_line
-from toolkit.trajectories.timing import TIMING_LAWS, timing
 
-__all__ = [
-    "TIMING_LAWS",
-    "CircularArc",
-    "Path",
-    "Polyline",
-    "Spline",
-    "StraightLine",
-    "straight_line",
-    "timing",
-]
+__all__ = ["StraightLine", "straight_line"]
