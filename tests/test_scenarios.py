@@ -19,6 +19,7 @@ from toolkit.scenarios import (
     shipped_names,
     with_overrides,
 )
+from toolkit.scenarios.registry import hyper_names
 from toolkit.simulation import SimulationResult
 
 FIGURES = [
@@ -293,7 +294,7 @@ def test_output_folders_are_checked_before_simulating(
 def test_list_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["list"]) == 0
     out, _ = capsys.readouterr()
-    assert len(out.splitlines()) == len(FIGURES) and "fig5_14b" in out
+    assert len(out.splitlines()) == len(FIGURES) + len(hyper_names()) and "fig5_14b" in out
 
 
 def test_report_rendering(tmp_path: Path) -> None:

@@ -33,6 +33,7 @@ def test_shipped_sweeps_load_and_resolve() -> None:
         **{f"fig5_{case}_k_o": 7 for case in cases},
         "fig5_3_obstacle": 25,
         "fig5_7b_clearance": 25,
+        **{f"hyper_{world}": 12 for world in ("horn", "corridor", "constricted", "pipe")},
     }
     for name in shipped_sweeps():
         assert all(v.scenario is not None for v in resolve(load_sweep(name))), name

@@ -5,6 +5,8 @@
 - :mod:`~toolkit.bench.peers` — our velocity-level step beside pink's and Robotics
   Toolbox's on the same job;
 - :mod:`~toolkit.bench.hqp` — one hierarchical-QP step, and pink's ``solve_ik`` beside it;
+- :mod:`~toolkit.bench.hyper` — one control step of a hyper-redundant chain, n = 10 … 100,
+  and its growth exponent;
 - :mod:`~toolkit.bench.sweep` — the sweep engine's overhead per variant and its speed-up;
 - :mod:`~toolkit.bench.analysis` — batched closed-form kinematics beside a loop over
   ``Configuration.update``;
@@ -24,6 +26,7 @@ if TYPE_CHECKING:
     from toolkit.bench.analysis import AnalysisBenchRow, bench_analysis
     from toolkit.bench.evaluation import BenchRecord, bench_all, bench_one, scaling_exponents
     from toolkit.bench.hqp import BenchRow, bench_hqp, bench_pink
+    from toolkit.bench.hyper import HyperRecord, bench_hyper, format_hyper, growth_exponents
     from toolkit.bench.peers import PeerRecord, bench_peers
     from toolkit.bench.startup import StartupTime, startup_times
     from toolkit.bench.sweep import BenchResult, format_bench, run_bench
@@ -35,15 +38,19 @@ _LAZY = {
     "BenchRecord": "evaluation",
     "BenchResult": "sweep",
     "BenchRow": "hqp",
+    "HyperRecord": "hyper",
     "PeerRecord": "peers",
     "StartupTime": "startup",
     "bench_all": "evaluation",
     "bench_analysis": "analysis",
     "bench_hqp": "hqp",
+    "bench_hyper": "hyper",
     "bench_one": "evaluation",
     "bench_peers": "peers",
     "bench_pink": "hqp",
     "format_bench": "sweep",
+    "format_hyper": "hyper",
+    "growth_exponents": "hyper",
     "interleaved": "timing",
     "median_call_us": "timing",
     "median_us": "timing",
@@ -71,15 +78,19 @@ __all__ = [
     "BenchRecord",
     "BenchResult",
     "BenchRow",
+    "HyperRecord",
     "PeerRecord",
     "StartupTime",
     "bench_all",
     "bench_analysis",
     "bench_hqp",
+    "bench_hyper",
     "bench_one",
     "bench_peers",
     "bench_pink",
     "format_bench",
+    "format_hyper",
+    "growth_exponents",
     "interleaved",
     "median_call_us",
     "median_us",

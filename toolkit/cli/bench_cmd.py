@@ -42,6 +42,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "with --peers also pink's solve_ik)",
     )
     parser.add_argument(
+        "--hyper",
+        action="store_true",
+        help="time one control step of the hyper-redundant horn at n = 10, 20, 50, 100, "
+        "both levels, and check its growth against n^1.5",
+    )
+    parser.add_argument(
         "--sweep",
         action="store_true",
         help="measure the sweep engine's overhead per variant and its speed-up instead "
@@ -105,6 +111,17 @@ def run(args: argparse.Namespace) -> int:
     """Print the table (or JSON)."""
     if args.startup:
         return _run_startup(args)
+    if args.hyper:
+        from toolkit.bench.hyper import bench_hyper, format_hyper
+
+        if args.repeat < 3:
+            raise InputError("--repeat must be at least 3")
+        steps = bench_hyper(min(args.repeat, 100))
+        if args.json:
+            print(json.dumps([vars(r) for r in steps], indent=2))
+        else:
+            print(format_hyper(steps))
+        return 0
     if args.sweep:
         import logging
 

@@ -34,7 +34,7 @@ import pinocchio as pin
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
 from toolkit.errors import InputError, ToolkitError
 from toolkit.model.planar_model import PlanarModel
-from toolkit.obstacles.shapes import Obstacle
+from toolkit.obstacles.shapes import Circle, Obstacle
 
 #: Convergence tolerance of coal's GJK (separated pairs) [m].
 GJK_TOLERANCE = 1e-12
@@ -151,10 +151,19 @@ class LinkObstacleDistances:
 class CollisionScene:
     """The link capsules and obstacle prisms of one arm, ready for distance queries.
 
+    With a ``cutoff``, a broad phase skips the pairs whose bounding circles (a capsule's
+    centre and half-length plus radius; an obstacle's centre and farthest vertex) are more
+    than ``cutoff`` apart: such a pair gets the bounding circles' gap as its distance (a
+    lower bound of the true one, > cutoff), the normal between the centres and a zero
+    gradient. Whatever reads only pairs closer than the cutoff (a clearance potential
+    of influence d₀ ≤ cutoff, clearance rows watched within it, the collision check) sees
+    the exact distances; the cost then grows with the near pairs, not with all of them.
+
     Args:
         model: The arm.
         obstacles: Obstacles in plane coordinates; names must be unique.
         link_radius: Radius of capsules built for links without cylinder geometry [m].
+        cutoff: Broad-phase distance [m]; ``None`` computes every pair exactly.
     """
 
     def __init__(
@@ -162,6 +171,7 @@ class CollisionScene:
         model: PlanarModel,
         obstacles: Sequence[Obstacle],
         link_radius: float = DEFAULT_LINK_RADIUS,
+        cutoff: float | None = None,
     ) -> None:
         if len(obstacles) > MAX_OBSTACLES:
             raise InputError(
@@ -171,6 +181,9 @@ class CollisionScene:
         names = [o.name for o in obstacles]
         if len(set(names)) != len(names):
             raise InputError(f"obstacle names must be unique, got {names}")
+        if cutoff is not None and not (math.isfinite(cutoff) and cutoff > 0.0):
+            raise InputError(f"the broad-phase cutoff must be positive [m], got {cutoff!r}")
+        self.cutoff = cutoff
         self.model = model
         self.obstacles = tuple(obstacles)
         self.capsules: tuple[LinkCapsule, ...] = link_capsules(model, link_radius)
@@ -215,6 +228,24 @@ class CollisionScene:
             for k in obstacle_ids:
                 self.geometry_model.addCollisionPair(pin.CollisionPair(i, k))
                 self._pairs.append((i, k))
+        self._link_geometry_ids = tuple(link_ids)
+        #: (first, second) geometry ids of every pair, as arrays (the broad phase's map).
+        pair_ids = np.array(self._pairs, dtype=int).reshape(-1, 2)
+        self._pair_ids = (pair_ids[:, 0], pair_ids[:, 1])
+        #: Bounding radii of the capsules and obstacles [m] (the broad phase).
+        self._link_bounds = np.array([0.5 * c.length + c.radius for c in self.capsules])
+        centers, bounds = [], []
+        for obstacle in self.obstacles:
+            if isinstance(obstacle, Circle):
+                center, bound = obstacle.center, float(obstacle.radius)
+            else:
+                vertices = obstacle.vertices()
+                center = np.mean(vertices, axis=0)
+                bound = float(np.max(np.linalg.norm(vertices - center, axis=1)))
+            centers.append(center)
+            bounds.append(bound)
+        self._obstacle_centers = np.array(centers).reshape(-1, 2)
+        self._obstacle_bounds = np.array(bounds)
         self.geometry_data = self.make_geometry_data()
         self._results: tuple[list[coal.DistanceResult], pin.GeometryData | None] = ([], None)
         self._link_names = tuple(c.link for c in self.capsules)
@@ -282,6 +313,40 @@ class CollisionScene:
             )
         return result
 
+    def _broad_phase(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """After the placements: (near pairs' flat indices, gap, centre-to-centre unit normal).
+
+        ``None`` without a cutoff. Gap and normal are per pair (flat, link-major), the normal
+        in world coordinates from the link's centre to the obstacle's.
+        """
+        if self.cutoff is None:
+            return None
+        placements = self.geometry_data.oMg
+        world = np.array([placements[i].translation for i in self._link_geometry_ids])
+        links = world @ self.model.plane.basis
+        offset = self._obstacle_centers[None, :, :] - links[:, None, :]
+        between = np.sqrt(np.einsum("lok,lok->lo", offset, offset))
+        gap = between - self._link_bounds[:, None] - self._obstacle_bounds[None, :]
+        flat_gap = gap.reshape(-1)
+        near = np.flatnonzero(flat_gap <= self.cutoff)
+        unit = offset / np.maximum(between, 1e-12)[:, :, None]
+        normal = (unit.reshape(-1, 2) @ self.model.plane.basis.T).reshape(-1, 3)
+        return near, flat_gap, normal
+
+    def _exact(self, near: np.ndarray | None) -> list[coal.DistanceResult] | None:
+        """Run coal on every pair (``near`` is ``None``) or on the near pairs (their results)."""
+        if near is None:
+            pin.computeDistances(self.geometry_model, self.geometry_data)
+            return None
+        model, data = self.geometry_model, self.geometry_data
+        active = np.zeros((len(model.geometryObjects),) * 2, dtype=bool)
+        first, second = self._pair_ids
+        active[first[near], second[near]] = True
+        data.setActiveCollisionPairs(model, active, True)
+        pin.computeDistances(model, data)  # the active (near) pairs only
+        results = self._result_objects()
+        return [results[k] for k in near]
+
     def _require_in_plane(self, flat_normal: np.ndarray, distance: np.ndarray) -> None:
         """Raise :class:`DistanceError` when a pair's normal (pairs × 3) leaves the plane."""
         n_links, n_obstacles = distance.shape
@@ -312,10 +377,17 @@ class CollisionScene:
         pin.updateGeometryPlacements(
             self.model.model, model_data, self.geometry_model, self.geometry_data
         )
-        pin.computeDistances(self.geometry_model, self.geometry_data)
-        results = self._result_objects()
-        flat_distance = np.array([result.min_distance for result in results])
-        flat_normal = np.array([result.normal for result in results])
+        broad = self._broad_phase()
+        if broad is None:
+            self._exact(None)
+            results = self._result_objects()
+            flat_distance = np.array([result.min_distance for result in results])
+            flat_normal = np.array([result.normal for result in results])
+        else:
+            near, flat_distance, flat_normal = broad
+            for k, result in zip(near, self._exact(near) or [], strict=True):
+                flat_distance[k] = result.min_distance
+                flat_normal[k] = result.normal
         plausible = (
             np.isfinite(flat_distance)
             & (np.abs(flat_distance) < _IMPLAUSIBLE)
@@ -363,15 +435,29 @@ class CollisionScene:
                 obstacle_names=self.obstacle_names,
             )
         pin.updateGeometryPlacements(model, model_data, self.geometry_model, self.geometry_data)
-        pin.computeDistances(self.geometry_model, self.geometry_data)
-        distances, normals, points = [], [], []
-        for result in self._result_objects():
-            distances.append(result.min_distance)
-            normals.append(result.normal)
-            points.append(result.getNearestPoint1())
-        flat_distance = np.array(distances)
-        flat_normal = np.array(normals)
-        flat_p1 = np.array(points)
+        broad = self._broad_phase()
+        far = None
+        if broad is None:
+            self._exact(None)
+            distances, normals, points = [], [], []
+            for result in self._result_objects():
+                distances.append(result.min_distance)
+                normals.append(result.normal)
+                points.append(result.getNearestPoint1())
+            flat_distance = np.array(distances)
+            flat_normal = np.array(normals)
+            flat_p1 = np.array(points)
+        else:
+            near, flat_distance, flat_normal = broad
+            placements = self.geometry_data.oMg
+            centers = np.array([placements[i].translation for i in self._link_geometry_ids])
+            flat_p1 = np.repeat(centers, n_obstacles, axis=0)
+            for k, result in zip(near, self._exact(near) or [], strict=True):
+                flat_distance[k] = result.min_distance
+                flat_normal[k] = result.normal
+                flat_p1[k] = result.getNearestPoint1()
+            far = np.ones(pairs, dtype=bool)
+            far[near] = False
         # coal's witness points satisfy p₂ = p₁ + d n (for overlapping pairs too).
         flat_p2 = flat_p1 + flat_distance[:, None] * flat_normal
         plausible = (
@@ -391,14 +477,23 @@ class CollisionScene:
         # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
         # (2-D products throughout: a stacked matmul would call BLAS once per link.)
         J = np.asarray(model_data.J).reshape(6, -1)
-        moment = np.empty((pairs, 3))  # p₁ × n, component by component (as kinematics' cross)
-        p1x, p1y, p1z = flat_p1.T
-        nx, ny, nz = flat_normal.T
+        rows = np.arange(pairs) if far is None else np.flatnonzero(~far)
+        p1, normal = flat_p1[rows], flat_normal[rows]
+        moment = np.empty((len(p1), 3))  # p₁ × n, component by component (as kinematics' cross)
+        p1x, p1y, p1z = p1.T
+        nx, ny, nz = normal.T
         moment[:, 0] = p1y * nz - p1z * ny
         moment[:, 1] = p1z * nx - p1x * nz
         moment[:, 2] = p1x * ny - p1y * nx
-        gradient = -(flat_normal @ J[:3] + moment @ J[3:]).reshape(n_links, n_obstacles, n)
-        gradient *= self._moves[:, None, :]
+        computed = -(normal @ J[:3] + moment @ J[3:])
+        if far is None:
+            gradient = computed.reshape(n_links, n_obstacles, n)
+            gradient *= self._moves[:, None, :]
+        else:  # the skipped pairs keep a zero gradient; only the near ones are computed
+            computed *= self._moves[rows // n_obstacles]
+            gradient = np.zeros((pairs, n))
+            gradient[rows] = computed
+            gradient = gradient.reshape(n_links, n_obstacles, n)
         shape = (n_links, n_obstacles, 2)
         link_points = (flat_p1 @ plane.basis).reshape(shape)
         obstacle_points = (flat_p2 @ plane.basis).reshape(shape)

@@ -26,6 +26,7 @@ from toolkit.potentials import (
     ThesisObstaclePotential,
     symmetric_limits,
 )
+from toolkit.scenarios.build_paths import expand_world, make_path, point_tasks, tip_task, world_arm
 from toolkit.scenarios.schema import Scenario, ScenarioError
 from toolkit.simulation.controller import TaskPriorityController
 from toolkit.simulation.hqp_controller import HierarchicalController, SlackRecord
@@ -37,9 +38,8 @@ from toolkit.tasks import (
     JointBounds,
     PotentialTask,
     Task,
-    TipPositionTask,
 )
-from toolkit.trajectories.straight_line import StraightLine, straight_line
+from toolkit.trajectories.base import Path as TipPath
 
 #: The records of the tip level's slack in ``result.npz`` (HQP runs): ‖J q̈ − h‖ [task
 #: units], and that over max(1, ‖h‖) (dimensionless).
@@ -55,7 +55,7 @@ class RunSetup:
     model: PlanarModel
     obstacles: tuple[Obstacle, ...]
     scene: CollisionScene
-    trajectory: StraightLine
+    trajectory: TipPath
     potentials: tuple[Potential, ...]
     controller: TaskPriorityController
     simulator: Simulator
@@ -86,6 +86,8 @@ def with_overrides(
 
 def _model(scenario: Scenario) -> PlanarModel:
     arm = scenario.arm
+    if "world" in arm:
+        return load(arm_urdf_string(world_arm(arm, scenario.trajectory)))
     if "preset" in arm:
         if arm["preset"] not in PRESETS:
             raise ScenarioError(
@@ -135,6 +137,7 @@ def build(scenario: Scenario) -> RunSetup:
         ScenarioError: A key whose value does not fit the arm (q0 length or limits, a
             start point out of reach, ...), naming the key.
     """
+    scenario = expand_world(scenario)
     where = scenario.source
     model = _model(scenario)
     n = model.dof
@@ -164,14 +167,11 @@ def build(scenario: Scenario) -> RunSetup:
                 f"{where}: [trajectory].{key} {_plain(point)} is out of reach "
                 f"(|r| = {shown_distance} m{centre} > {shown_reach} m, the arm's in-plane reach)"
             )
-    trajectory = straight_line(
-        scenario.trajectory["start"],
-        scenario.trajectory["end"],
-        scenario.trajectory["duration"],
-        scenario.trajectory["profile"],
-    )
+    trajectory = make_path(scenario.trajectory)
     obstacles = _obstacles(scenario)
-    scene = CollisionScene(model, obstacles, link_radius=arm["link_radius"])
+    scene = CollisionScene(
+        model, obstacles, link_radius=arm["link_radius"], cutoff=broad_phase_cutoff(scenario)
+    )
     potentials: list[Potential] = []
     if "obstacles" in control["secondary"]:
         if control["potential"] == "thesis":
@@ -182,9 +182,8 @@ def build(scenario: Scenario) -> RunSetup:
         potentials.append(JointLimitPotential(q_max, control["k_j"]))
     if "manipulability" in control["secondary"]:
         potentials.append(ManipulabilityPotential(control["k_m"]))
-    tasks: list[Task] = [
-        TipPositionTask(trajectory, gain=control["gain"], c1=control["c1"], c2=control["c2"])
-    ]
+    above, below = point_tasks(model, control)
+    tasks: list[Task] = [*above, tip_task(scenario.trajectory, trajectory, control), *below]
     if control["minimum_norm"]:
         pass  # the second task is not considered: θ̈ = J₁⁺h₁ (5.7 without its second term)
     elif control["level"] == "acceleration":
@@ -200,7 +199,7 @@ def build(scenario: Scenario) -> RunSetup:
     solver = PrioritySolver(strategy, inverse=PseudoInverse(), first_inverse=first)
     controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
     if control["solver"] == "hqp":
-        controller, potentials = _hqp_controller(scenario, model, scene, tasks[0], q_max)
+        controller, potentials = _hqp_controller(scenario, model, scene, tasks, q_max)
     sim = scenario.sim
     settings = SimulationSettings(
         duration=scenario.trajectory["duration"],
@@ -243,6 +242,27 @@ def _distinct(a: float, b: float) -> tuple[str, str]:
     return repr(a), repr(b)
 
 
+#: The broad phase of a world scenario keeps pairs this many times the farthest distance its
+#: potential or constraint reads (d₀, or the HQP's watch distance).
+CUTOFF_MARGIN = 2.0
+
+
+def broad_phase_cutoff(scenario: Scenario) -> float | None:
+    """The scene's broad-phase cutoff [m]: for a ``[world]`` scenario only (its many walls).
+
+    The larger of ``CUTOFF_MARGIN`` × the farthest distance read (d₀ of the clearance
+    potential, the HQP's d_watch) and half the passage width. A reported smallest clearance
+    at or below the cutoff is exact (every pair nearer than the cutoff is computed exactly,
+    every skipped one is farther); above it, it is a lower bound. A body inside the passage
+    is always nearer than half its width to a wall.
+    """
+    if "world" not in scenario.arm:
+        return None
+    control = scenario.control
+    reach = control["d_watch"] if control["solver"] == "hqp" else control["d0"]
+    return max(CUTOFF_MARGIN * float(reach), 0.5 * float(scenario.arm["passage_width"]))
+
+
 def _per_joint(scenario: Scenario, key: str, n: int) -> np.ndarray:
     values = np.array(scenario.control[key], dtype=float)
     if values.size not in (1, n):
@@ -256,7 +276,7 @@ def _hqp_controller(
     scenario: Scenario,
     model: PlanarModel,
     scene: CollisionScene,
-    tip: Task,
+    tracking: list[Task],
     q_max: np.ndarray,
 ) -> tuple[TaskPriorityController, list[Potential]]:
     """The hierarchical-QP controller: clearance and joint limits above the tip task.
@@ -266,7 +286,8 @@ def _hqp_controller(
     damped free dynamics at acceleration level, and p = −w with "manipulability".
     """
     control, n = scenario.control, model.dof
-    tasks = [tip]
+    tasks = list(tracking)
+    tip = next(t.name for t in tracking if t.name in ("tip_position", "tip_pose"))
     constraints: list[Constraint] = []
     if "obstacles" in control["secondary"]:
         constraints.append(
@@ -299,8 +320,8 @@ def _hqp_controller(
         model, tasks, constraints, control["level"], HierarchicalQP(control["qp"]), scene
     )
     records = [
-        SlackRecord(controller, tasks[0].name, TIP_SLACK),
-        SlackRecord(controller, tasks[0].name, TIP_SLACK_RELATIVE, relative=True),
+        SlackRecord(controller, tip, TIP_SLACK),
+        SlackRecord(controller, tip, TIP_SLACK_RELATIVE, relative=True),
     ]
     return controller, [*records, *lower]
 

@@ -24,6 +24,29 @@ def shipped_names() -> list[str]:
     return sorted(names, key=_order)
 
 
+#: The folder of the hyper-redundant scenarios (generated worlds), listed apart from the thesis's.
+HYPER = "hyper"
+
+
+def _hyper_order(name: str) -> tuple[str, int, str]:
+    stem = name.removeprefix(f"{HYPER}/")
+    world = stem.split("_", 1)[0]
+    kind = world.rstrip("0123456789")
+    digits = world[len(kind) :]
+    return (kind, int(digits) if digits else 0, stem)
+
+
+def hyper_names() -> list[str]:
+    """Names of the shipped hyper-redundant scenarios, ``hyper/<name>``, by world and n."""
+    folder = _data().joinpath(HYPER)
+    names = [
+        f"{HYPER}/{p.name.removesuffix('.toml')}"
+        for p in folder.iterdir()
+        if p.name.endswith(".toml")
+    ]
+    return sorted(names, key=_hyper_order)
+
+
 def load_scenario(name_or_file: str | Path) -> Scenario:
     """A shipped scenario by name, or a scenario file by path.
 

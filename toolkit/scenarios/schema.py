@@ -7,8 +7,9 @@ This module parses a whole file; the pieces it is made of live beside it:
 :mod:`~toolkit.scenarios.records` (:class:`Scenario`, :class:`ObstacleSpec`,
 :class:`ScenarioError`), :mod:`~toolkit.scenarios.schema_keys` (the keys each table may
 hold), :mod:`~toolkit.scenarios.fields` (the reader of one value) and
-:mod:`~toolkit.scenarios.sections` (obstacles, control, printed). Every name they define
-that was importable from here still is.
+:mod:`~toolkit.scenarios.sections` (obstacles, control, printed) and
+:mod:`~toolkit.scenarios.path_sections` (paths, ``[world]``, ``[[tasks]]``). Every name
+they define that was importable from here still is.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from toolkit.scenarios.fields import (
     read_time,
     refuse_unknown,
 )
+from toolkit.scenarios.path_sections import read_tasks, read_trajectory, read_world
 from toolkit.scenarios.records import ObstacleSpec, Scenario, ScenarioError
 from toolkit.scenarios.schema_keys import (
     ARM_KEYS,
@@ -38,7 +40,6 @@ from toolkit.scenarios.schema_keys import (
     TIME_RANGE,
     TIME_UNITS,
     TOP_KEYS,
-    TRAJECTORY_KEYS,
 )
 from toolkit.scenarios.sections import read_control, read_hits, read_obstacle, read_printed
 
@@ -71,10 +72,8 @@ def parse_mapping(data: dict[str, Any], source: str = "<mapping>") -> Scenario:
         raise ScenarioError(f"{source}: {error}") from None
 
 
-def _parse(data: dict[str, Any], source: str) -> Scenario:
-    refuse_unknown(data, TOP_KEYS, "scenario")
-    name = read_text(data, "name", "scenario")
-    arm = read_table(data, "arm")
+def _arm(arm: dict[str, Any]) -> dict[str, Any]:
+    """``[arm]``, checked."""
     refuse_unknown(arm, ARM_KEYS, "[arm]")
     if ("preset" in arm) == ("urdf" in arm):
         raise ScenarioError("[arm] needs exactly one of 'preset' or 'urdf'")
@@ -95,16 +94,19 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
                 )
             arm_checked[key] = values
     arm_checked["link_radius"] = read_number(arm, "link_radius", "[arm]", True, 0.02)
-    trajectory = read_table(data, "trajectory")
-    refuse_unknown(trajectory, TRAJECTORY_KEYS, "[trajectory]")
-    duration = read_time(trajectory, "duration", "[trajectory]")
-    trajectory_checked = {
-        "start": read_numbers(trajectory, "start", "[trajectory]", 2),
-        "end": read_numbers(trajectory, "end", "[trajectory]", 2),
-        "duration": duration,
-        "profile": read_choice(trajectory, "profile", "[trajectory]", ("cubic", "linear"), "cubic"),
-        "time_unit": read_choice(trajectory, "time_unit", "[trajectory]", TIME_UNITS, "min"),
-    }
+    return arm_checked
+
+
+def _parse(data: dict[str, Any], source: str) -> Scenario:
+    refuse_unknown(data, TOP_KEYS, "scenario")
+    name = read_text(data, "name", "scenario")
+    if "world" in data:
+        arm_checked, trajectory_checked = read_world(data)
+    else:
+        arm_checked = _arm(read_table(data, "arm"))
+        trajectory_checked = read_trajectory(read_table(data, "trajectory"))
+    duration = trajectory_checked["duration"]
+    tasks = read_tasks(data)
     entries = data.get("obstacles", [])
     if not isinstance(entries, list):
         raise ScenarioError("obstacles must be an array of tables ([[obstacles]])")
@@ -114,6 +116,8 @@ def _parse(data: dict[str, Any], source: str) -> Scenario:
         raise ScenarioError(f"obstacle names must be unique, got {names}")
     raw_control = read_table(data, "control")
     control_checked = read_control(raw_control, "[control]")
+    if tasks:
+        control_checked["tasks"] = tasks
     sim = read_table(data, "sim", required=False)
     refuse_unknown(sim, SIM_KEYS, "[sim]")
     dt = read_time(sim, "dt", "[sim]", 1e-3)

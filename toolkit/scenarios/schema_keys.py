@@ -22,13 +22,48 @@ TOP_KEYS = {
     "printed",
     "rationale",
     "variant_of",
+    "world",
+    "tasks",
 }
 #: Keys of ``[printed]`` beside the control keys it overrides.
 PRINTED_EXTRA_KEYS = {"source", "without_obstacles", "expect"}
 #: What a run should show, for the report's verdict.
 EXPECTATIONS = ("track", "avoid", "pass_through", "escape_singularity", "stay_singular")
 ARM_KEYS = {"preset", "urdf", "tip", "q0_deg", "q_max_deg", "qd0_deg", "link_radius"}
-TRAJECTORY_KEYS = {"start", "end", "duration", "profile", "time_unit"}
+TRAJECTORY_KEYS = {
+    "kind",
+    "start",
+    "end",
+    "duration",
+    "profile",
+    "time_unit",
+    # kind = "arc"
+    "center",
+    "radius",
+    "start_angle_deg",
+    "end_angle_deg",
+    # kind = "polyline" or "spline"
+    "waypoints",
+    # the tip's orientation: the tip task becomes the pose task (x, y, φ)
+    "angle_deg",
+}
+#: The paths ``[trajectory].kind`` may name (toolkit.trajectories).
+PATH_KINDS = ("line", "arc", "polyline", "spline")
+#: The timing laws ``[trajectory].profile`` may name (toolkit.trajectories.timing).
+PROFILES = ("cubic", "linear", "trapezoidal")
+#: Keys of ``[trajectory]`` a scenario with ``[world]`` may give (the world makes the path).
+WORLD_TRAJECTORY_KEYS = {"duration", "profile", "time_unit", "angle_deg"}
+#: Keys of ``[world]`` (toolkit.scenarios.worlds).
+WORLD_KEYS = {"kind", "n", "width_scale", "travel", "gains"}
+#: ``[world].gains``: "relative" sets d₀, η, d_s and d_watch from the passage; "given" keeps
+#: those of ``[control]``.
+WORLD_GAINS = ("relative", "given")
+#: The worlds ``[world].kind`` may name (toolkit.scenarios.worlds.WORLDS).
+WORLD_KINDS = ("horn", "corridor", "constricted", "pipe")
+#: Fewest and most links of a generated world.
+WORLD_LINKS = (3, 100)
+#: Keys of one ``[[tasks]]`` entry (a point task, toolkit.tasks.PointTask).
+TASK_KEYS = {"kind", "name", "frame", "point", "target", "axes", "priority"}
 #: Time units a scenario may name (a label for figures and reports; the numbers are unitless).
 TIME_UNITS = ("s", "min", "h")
 OBSTACLE_KEYS = {

@@ -32,7 +32,7 @@ from toolkit.simulation.controller import TaskPriorityController
 from toolkit.simulation.monitor import StepMonitor
 from toolkit.simulation.result import SimulationResult, SimulationStatus
 from toolkit.simulation.threads import single_threaded_blas
-from toolkit.trajectories.straight_line import StraightLine
+from toolkit.trajectories.base import Path
 
 #: Most integration steps a run may ask for (duration / dt).
 MAX_STEPS = 10_000_000
@@ -143,7 +143,7 @@ class Simulator:
         self,
         controller: TaskPriorityController,
         settings: SimulationSettings,
-        trajectory: StraightLine | None = None,
+        trajectory: Path | None = None,
         potentials: Sequence[Potential] = (),
         lower: npt.ArrayLike | None = None,
         upper: npt.ArrayLike | None = None,

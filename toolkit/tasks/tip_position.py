@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from toolkit.errors import InputError
-from toolkit.trajectories.straight_line import StraightLine
+from toolkit.trajectories.base import Path
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -27,7 +27,7 @@ class TipPositionTask:
     """r₁ = (x_tip, y_tip) tracks ``trajectory``.
 
     Args:
-        trajectory: r_d(t) in plane coordinates [m].
+        trajectory: r_d(t) in plane coordinates [m]: any path (line, arc, polyline, spline).
         gain: K of the velocity level [1/time unit].
         c1: c₁ of (5.4) [1/time unit].
         c2: c₂ of (5.4) [1/time unit²].
@@ -36,7 +36,7 @@ class TipPositionTask:
     name = "tip_position"
 
     def __init__(
-        self, trajectory: StraightLine, gain: float = 10.0, c1: float = 50.0, c2: float = 100.0
+        self, trajectory: Path, gain: float = 10.0, c1: float = 50.0, c2: float = 100.0
     ) -> None:
         for key, value in (("gain", gain), ("c1", c1), ("c2", c2)):
             if not (np.isfinite(value) and value >= 0.0):

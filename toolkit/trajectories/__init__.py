@@ -1,5 +1,17 @@
-"""Desired tip trajectories."""
+"""Desired tip paths: straight lines, circular arcs, polylines and splines, with timing laws."""
 
+from toolkit.trajectories.base import Path
+from toolkit.trajectories.curves import CircularArc, Polyline, Spline
 from toolkit.trajectories.straight_line import StraightLine, straight_line
+from toolkit.trajectories.timing import TIMING_LAWS, timing
 
-__all__ = ["StraightLine", "straight_line"]
+__all__ = [
+    "TIMING_LAWS",
+    "CircularArc",
+    "Path",
+    "Polyline",
+    "Spline",
+    "StraightLine",
+    "straight_line",
+    "timing",
+]

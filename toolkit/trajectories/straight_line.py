@@ -3,6 +3,7 @@ r"""Straight-line tip trajectories, eqs. (4.21)–(4.24) of the thesis.
 ``"cubic"``: rest to rest, r(t) = r₀ + (r_f − r₀) s(τ) with τ = t/T and
 s = 3τ² − 2τ³ (4.24): zero velocity at both ends.
 ``"linear"``: constant velocity (r_f − r₀)/T (section 5.3.1).
+``"trapezoidal"``: rest to rest with a trapezoidal speed (:mod:`toolkit.trajectories.timing`).
 
 Before t = 0 the trajectory rests at its start and after t = T at its end; on the closed
 interval [0, T] the profile's own formulas hold (so an integrator stage at t = 0 or t = T
@@ -12,7 +13,6 @@ unit (the thesis uses minutes), positions in metres.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from toolkit.errors import InputError
+from toolkit.trajectories.timing import check_timing, timing
 
 
 @dataclass(frozen=True)
@@ -30,13 +31,13 @@ class StraightLine:
         start: r(0) [m].
         end: r(T) [m].
         duration: T [time unit], positive.
-        profile: ``"cubic"`` (4.24) or ``"linear"``.
+        profile: ``"cubic"`` (4.24), ``"linear"`` or ``"trapezoidal"``.
     """
 
     start: np.ndarray
     end: np.ndarray
     duration: float
-    profile: Literal["cubic", "linear"] = "cubic"
+    profile: Literal["cubic", "linear", "trapezoidal"] = "cubic"
 
     def __post_init__(self) -> None:
         for key in ("start", "end"):
@@ -47,20 +48,11 @@ class StraightLine:
             object.__setattr__(self, key, value)
         if self.start.shape != self.end.shape:
             raise InputError("trajectory start and end must have the same length")
-        if not (math.isfinite(self.duration) and self.duration > 0.0):
-            raise InputError(f"trajectory duration must be positive, got {self.duration!r}")
-        if self.profile not in ("cubic", "linear"):
-            raise InputError(f"profile must be 'cubic' or 'linear', got {self.profile!r}")
+        check_timing(self.duration, self.profile)
 
     def _shape(self, t: float) -> tuple[float, float, float]:
         """s, ds/dt, d²s/dt² at time t."""
-        T = self.duration
-        if t < 0.0 or t > T:
-            return (0.0 if t < 0.0 else 1.0), 0.0, 0.0
-        tau = t / T
-        if self.profile == "linear":
-            return tau, 1.0 / T, 0.0
-        return 3 * tau**2 - 2 * tau**3, (6 * tau - 6 * tau**2) / T, (6 - 12 * tau) / T**2
+        return timing(t, self.duration, self.profile)
 
     def position(self, t: float) -> np.ndarray:
         """r_d(t) [m]."""
@@ -82,7 +74,7 @@ def straight_line(
     start: npt.ArrayLike,
     end: npt.ArrayLike,
     duration: float,
-    profile: Literal["cubic", "linear"] = "cubic",
+    profile: Literal["cubic", "linear", "trapezoidal"] = "cubic",
 ) -> StraightLine:
     """A :class:`StraightLine` from array-likes."""
     return StraightLine(np.asarray(start, float), np.asarray(end, float), float(duration), profile)

@@ -1,0 +1,173 @@
+"""Paths, pose and point tasks and generated worlds, from a checked scenario's records.
+
+:func:`expand_world` turns a ``[world]`` scenario into an ordinary one (the arm record,
+the obstacles, q₀ and the path filled in from :mod:`toolkit.scenarios.worlds`);
+:func:`make_path` builds the path of a ``[trajectory]`` record; :func:`tip_task` the tip
+task (the pose task when ``angle_deg`` is given); :func:`point_tasks` the ``[[tasks]]``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from toolkit.description.arm_spec import ArmSpec
+from toolkit.model.planar_model import PlanarModel
+from toolkit.obstacles.shapes import Rectangle
+from toolkit.scenarios.records import ObstacleSpec, Scenario
+from toolkit.scenarios.worlds import JOINT_LIMIT, make_world
+from toolkit.tasks import PlanarPoseTask, PointTask, Task, TipPositionTask
+from toolkit.trajectories import CircularArc, Path, Polyline, Spline, StraightLine, straight_line
+
+
+def world_arm(arm: dict[str, Any], trajectory: dict[str, Any]) -> ArmSpec:
+    """The chain of a ``[world]`` scenario."""
+    spec = arm["world"]
+    return make_world(
+        spec["kind"],
+        spec["n"],
+        width_scale=spec["width_scale"],
+        travel=spec["travel"],
+        duration=trajectory["duration"],
+        profile=trajectory["profile"],
+    ).arm
+
+
+def path_record(path: Path) -> dict[str, Any]:
+    """The ``[trajectory]`` record of a path (its geometry; the timing is added by the caller)."""
+    start = tuple(float(v) for v in path.start)
+    end = tuple(float(v) for v in path.end)
+    if isinstance(path, CircularArc):
+        return {
+            "kind": "arc",
+            "center": tuple(float(v) for v in path.center),
+            "radius": float(path.radius),
+            "start_angle_deg": math.degrees(path.start_angle),
+            "end_angle_deg": math.degrees(path.end_angle),
+            "start": start,
+            "end": end,
+        }
+    if isinstance(path, (Polyline, Spline)):
+        kind = "polyline" if isinstance(path, Polyline) else "spline"
+        points = tuple(tuple(float(v) for v in p) for p in path.waypoints)
+        return {"kind": kind, "waypoints": points, "start": start, "end": end}
+    return {"start": start, "end": end}
+
+
+def expand_world(scenario: Scenario) -> Scenario:
+    """The scenario with its ``[world]`` generated; any other scenario as it is.
+
+    Raises:
+        InputError: World options the generator refuses.
+    """
+    arm = scenario.arm
+    if "world" not in arm:
+        return scenario
+    spec, timing = arm["world"], scenario.trajectory
+    world = make_world(
+        spec["kind"],
+        spec["n"],
+        width_scale=spec["width_scale"],
+        travel=spec["travel"],
+        duration=timing["duration"],
+        profile=timing["profile"],
+    )
+    obstacles = tuple(
+        ObstacleSpec(
+            "rect",
+            o.name,
+            True,
+            center=tuple(float(v) for v in o.center),
+            size=tuple(float(v) for v in o.size),
+            angle_deg=math.degrees(o.angle),
+        )
+        for o in world.obstacles
+        if isinstance(o, Rectangle)  # every wall is one
+    )
+    trajectory = {k: v for k, v in timing.items() if k != "kind"} | path_record(world.path)
+    arm_record = {
+        "world": dict(spec),
+        "q0_deg": tuple(float(v) for v in np.degrees(world.q0)),
+        "q_max_deg": (math.degrees(JOINT_LIMIT),) * world.n,
+        "link_radius": world.link_radius,
+        "passage_width": world.width,
+    }
+    control = scenario.control
+    if spec.get("gains", "relative") == "relative":
+        control = control | relative_gains(world.width, world.link_radius)
+    return replace(
+        scenario, arm=arm_record, trajectory=trajectory, obstacles=obstacles, control=control
+    )
+
+
+#: d₀ of the clearance potential, as a fraction of the passage width.
+INFLUENCE_FRACTION = 0.25
+#: η = ETA_FACTOR · d₀³ [J m²]: the potential's pull, (η/d³) at d, is then ETA_FACTOR (d₀/d)³.
+ETA_FACTOR = 1e-3
+
+
+def relative_gains(width: float, link_radius: float) -> dict[str, float]:
+    """Clearance gains that follow a passage of ``width`` [m] (``[world].gains = "relative"``).
+
+    d₀ = width/4 and η = 10⁻³ d₀³ for the clearance potential; for the HQP's clearance
+    constraint d_s = one link radius and d_watch = width/2.
+    """
+    d0 = INFLUENCE_FRACTION * width
+    return {"d0": d0, "eta": ETA_FACTOR * d0**3, "d_s": link_radius, "d_watch": 0.5 * width}
+
+
+def make_path(trajectory: dict[str, Any]) -> Path:
+    """The path of a ``[trajectory]`` record (a line when it names no kind)."""
+    kind = trajectory.get("kind", "line")
+    duration, profile = trajectory["duration"], trajectory["profile"]
+    if kind == "arc":
+        return CircularArc(
+            np.array(trajectory["center"]),
+            trajectory["radius"],
+            math.radians(trajectory["start_angle_deg"]),
+            math.radians(trajectory["end_angle_deg"]),
+            duration,
+            profile,
+        )
+    if kind == "polyline":
+        return Polyline(np.array(trajectory["waypoints"]), duration, profile)
+    if kind == "spline":
+        return Spline(np.array(trajectory["waypoints"]), duration, profile)
+    line: StraightLine = straight_line(trajectory["start"], trajectory["end"], duration, profile)
+    return line
+
+
+def tip_task(trajectory: dict[str, Any], path: Path, control: dict[str, Any]) -> Task:
+    """The first task: the tip's position, or its pose (x, y, φ) with ``angle_deg``."""
+    gains = {"gain": control["gain"], "c1": control["c1"], "c2": control["c2"]}
+    if "angle_deg" in trajectory:
+        start, end = (math.radians(a) for a in trajectory["angle_deg"])
+        return PlanarPoseTask(path, start, end, trajectory["profile"], **gains)
+    return TipPositionTask(path, **gains)
+
+
+def point_tasks(model: PlanarModel, control: dict[str, Any]) -> tuple[list[Task], list[Task]]:
+    """The ``[[tasks]]``: (those above the tip task, those right below it).
+
+    Raises:
+        FrameError: A frame the arm does not have.
+    """
+    above: list[Task] = []
+    below: list[Task] = []
+    for entry in control.get("tasks", ()):
+        task = PointTask(
+            model,
+            entry["frame"],
+            entry["target"],
+            point=entry["point"],
+            axes=entry["axes"],
+            gain=control["gain"],
+            c1=control["c1"],
+            c2=control["c2"],
+            name=entry["name"],
+        )
+        (above if entry["priority"] == 0 else below).append(task)
+    return above, below

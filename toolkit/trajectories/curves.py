@@ -1,0 +1,205 @@
+r"""Curved tip paths: circular arcs, polylines and smooth splines through waypoints.
+
+Each is a geometric curve c(s), s ∈ [0, 1], run through by a timing law s(t)
+(:mod:`toolkit.trajectories.timing`), so that
+
+.. math:: r_d = c(s), \quad \dot r_d = c'(s)\,\dot s, \quad
+          \ddot r_d = c''(s)\,\dot s^2 + c'(s)\,\ddot s
+
+- :class:`CircularArc`: c(s) = m + ρ (cos φ, sin φ), φ = φ₀ + (φ₁ − φ₀) s.
+- :class:`Polyline`: straight segments between waypoints, each run rest to rest by the
+  timing law over a share of T proportional to its length (the tip stops at every corner,
+  so the velocity is continuous).
+- :class:`Spline`: scipy's ``CubicSpline`` through the waypoints, parametrised by the
+  chord length normalised to [0, 1], with ``bc_type = "natural"`` (c″ = 0 at both ends).
+
+Positions in metres, times in the scenario's time unit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+from scipy.interpolate import CubicSpline
+
+from toolkit.errors import InputError
+from toolkit.trajectories.timing import Law, check_timing, timing
+
+
+def _points(values: npt.ArrayLike, what: str, least: int) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 2 or array.shape[0] < least:
+        raise InputError(f"{what} must be at least {least} [x, y] points [m], got {values!r}")
+    if not np.all(np.isfinite(array)):
+        raise InputError(f"{what} must be finite [m]")
+    lengths = np.linalg.norm(np.diff(array, axis=0), axis=1)
+    if np.any(lengths <= 0.0):
+        raise InputError(f"{what}: consecutive points must differ")
+    array.setflags(write=False)
+    return array
+
+
+def _frozen(value: np.ndarray) -> np.ndarray:
+    value = np.array(value, dtype=float)
+    value.setflags(write=False)
+    return value
+
+
+@dataclass(frozen=True)
+class CircularArc:
+    """An arc of radius ρ about ``center`` from angle φ₀ to φ₁ [rad] (φ₁ < φ₀: clockwise).
+
+    Attributes:
+        center: m [m].
+        radius: ρ [m], positive.
+        start_angle: φ₀ [rad].
+        end_angle: φ₁ [rad], different from φ₀.
+        duration: T [time unit].
+        profile: The timing law.
+    """
+
+    center: np.ndarray
+    radius: float
+    start_angle: float
+    end_angle: float
+    duration: float
+    profile: Law = "cubic"
+    start: np.ndarray = field(init=False)
+    end: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        center = np.array(self.center, dtype=float).reshape(-1)
+        if center.shape != (2,) or not np.all(np.isfinite(center)):
+            raise InputError(f"arc center must be two finite numbers [m], got {self.center!r}")
+        object.__setattr__(self, "center", _frozen(center))
+        if not (math.isfinite(self.radius) and self.radius > 0.0):
+            raise InputError(f"arc radius must be positive [m], got {self.radius!r}")
+        angles = (self.start_angle, self.end_angle)
+        if not all(math.isfinite(a) for a in angles) or self.start_angle == self.end_angle:
+            raise InputError(f"arc angles must be finite and differ [rad], got {angles!r}")
+        check_timing(self.duration, self.profile)
+        object.__setattr__(self, "start", _frozen(self._curve(0.0)[0]))
+        object.__setattr__(self, "end", _frozen(self._curve(1.0)[0]))
+
+    def _curve(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        span = self.end_angle - self.start_angle
+        phi = self.start_angle + span * s
+        radial = np.array([math.cos(phi), math.sin(phi)])
+        tangent = np.array([-radial[1], radial[0]])
+        rho = self.radius
+        return self.center + rho * radial, rho * span * tangent, -rho * span**2 * radial
+
+    def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s, ds, dds = timing(t, self.duration, self.profile)
+        c, dc, ddc = self._curve(s)
+        return c, dc * ds, ddc * ds * ds + dc * dds
+
+    def position(self, t: float) -> np.ndarray:
+        """r_d(t) [m]."""
+        return self._state(t)[0]
+
+    def velocity(self, t: float) -> np.ndarray:
+        """ṙ_d(t) [m per time unit]."""
+        return self._state(t)[1]
+
+    def acceleration(self, t: float) -> np.ndarray:
+        """r̈_d(t) [m per time unit²]."""
+        return self._state(t)[2]
+
+
+@dataclass(frozen=True)
+class Polyline:
+    """Straight segments through ``waypoints``, each rest to rest (stops at the corners).
+
+    Segment k takes the share ℓ_k / Σℓ of T (ℓ_k its length).
+
+    Attributes:
+        waypoints: (K, 2), K ≥ 2 [m].
+        duration: T [time unit].
+        profile: The timing law of every segment.
+    """
+
+    waypoints: np.ndarray
+    duration: float
+    profile: Law = "cubic"
+    start: np.ndarray = field(init=False)
+    end: np.ndarray = field(init=False)
+    _times: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        points = _points(self.waypoints, "polyline waypoints", 2)
+        object.__setattr__(self, "waypoints", points)
+        check_timing(self.duration, self.profile)
+        lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        times = np.concatenate([[0.0], np.cumsum(lengths) / lengths.sum()]) * self.duration
+        object.__setattr__(self, "_times", _frozen(times))
+        object.__setattr__(self, "start", _frozen(points[0]))
+        object.__setattr__(self, "end", _frozen(points[-1]))
+
+    def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        times = self._times
+        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
+        a, b = self.waypoints[k], self.waypoints[k + 1]
+        s, ds, dds = timing(t - times[k], times[k + 1] - times[k], self.profile)
+        return a + (b - a) * s, (b - a) * ds, (b - a) * dds
+
+    def position(self, t: float) -> np.ndarray:
+        """r_d(t) [m]."""
+        return self._state(t)[0]
+
+    def velocity(self, t: float) -> np.ndarray:
+        """ṙ_d(t) [m per time unit]."""
+        return self._state(t)[1]
+
+    def acceleration(self, t: float) -> np.ndarray:
+        """r̈_d(t) [m per time unit²]."""
+        return self._state(t)[2]
+
+
+@dataclass(frozen=True)
+class Spline:
+    """A natural cubic spline through ``waypoints`` (chord-length parameter s ∈ [0, 1]).
+
+    Attributes:
+        waypoints: (K, 2), K ≥ 3 [m].
+        duration: T [time unit].
+        profile: The timing law of s.
+    """
+
+    waypoints: np.ndarray
+    duration: float
+    profile: Law = "cubic"
+    start: np.ndarray = field(init=False)
+    end: np.ndarray = field(init=False)
+    _spline: CubicSpline = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        points = _points(self.waypoints, "spline waypoints", 3)
+        object.__setattr__(self, "waypoints", points)
+        check_timing(self.duration, self.profile)
+        chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        knots = np.concatenate([[0.0], np.cumsum(chords)]) / chords.sum()
+        object.__setattr__(self, "_spline", CubicSpline(knots, points, bc_type="natural"))
+        object.__setattr__(self, "start", _frozen(points[0]))
+        object.__setattr__(self, "end", _frozen(points[-1]))
+
+    def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s, ds, dds = timing(t, self.duration, self.profile)
+        spline = self._spline
+        c, dc, ddc = spline(s), spline(s, 1), spline(s, 2)
+        return np.asarray(c), dc * ds, ddc * ds * ds + dc * dds
+
+    def position(self, t: float) -> np.ndarray:
+        """r_d(t) [m]."""
+        return self._state(t)[0]
+
+    def velocity(self, t: float) -> np.ndarray:
+        """ṙ_d(t) [m per time unit]."""
+        return self._state(t)[1]
+
+    def acceleration(self, t: float) -> np.ndarray:
+        """r̈_d(t) [m per time unit²]."""
+        return self._state(t)[2]
