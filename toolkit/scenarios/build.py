@@ -183,7 +183,8 @@ def build(scenario: Scenario) -> RunSetup:
     if "manipulability" in control["secondary"]:
         potentials.append(ManipulabilityPotential(control["k_m"]))
     above, below = point_tasks(model, control)
-    tasks: list[Task] = [*above, tip_task(scenario.trajectory, trajectory, control), *below]
+    tracking: list[Task] = [*above, tip_task(scenario.trajectory, trajectory, control), *below]
+    tasks = list(tracking)  # the priority solver's stack: the potentials' task goes below
     if control["minimum_norm"]:
         pass  # the second task is not considered: θ̈ = J₁⁺h₁ (5.7 without its second term)
     elif control["level"] == "acceleration":
@@ -199,7 +200,7 @@ def build(scenario: Scenario) -> RunSetup:
     solver = PrioritySolver(strategy, inverse=PseudoInverse(), first_inverse=first)
     controller = TaskPriorityController(model, tasks, control["level"], solver, scene)
     if control["solver"] == "hqp":
-        controller, potentials = _hqp_controller(scenario, model, scene, tasks, q_max)
+        controller, potentials = _hqp_controller(scenario, model, scene, tracking, q_max)
     sim = scenario.sim
     settings = SimulationSettings(
         duration=scenario.trajectory["duration"],

@@ -1,8 +1,9 @@
 r"""Yoshikawa's manipulability kept above a floor, as an inequality of the hierarchical QP.
 
 With w = √det(J Jᵀ) of the tip (eq. 5.16 of the thesis) and its analytic gradient ∂w/∂q
-(:attr:`~toolkit.kinematics.Configuration.manipulability_gradient`), the first-order barrier
-ẇ ≥ −γ (w − w_min) [Ames et al. 2019, control barrier functions] is the velocity row
+(:attr:`~toolkit.kinematics.configuration.Configuration.manipulability_gradient`), the
+first-order barrier ẇ ≥ −γ (w − w_min) [Ames et al. 2019, control barrier functions] is the
+velocity row
 
 .. math:: -\frac{\partial w}{\partial q}\,\dot q \le \gamma\,(w - w_{\min})
 

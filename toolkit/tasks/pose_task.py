@@ -1,7 +1,7 @@
 r"""The planar pose of the tip, (x, y, φ), follows a path and an orientation.
 
 The task variable is r = (x_tip, y_tip, φ_tip), φ the tip's angle about the plane normal
-relative to its pose at q = 0 (:attr:`~toolkit.kinematics.Configuration.tip_angle`).
+relative to its pose at q = 0 (:attr:`~toolkit.kinematics.configuration.Configuration.tip_angle`).
 Its Jacobian stacks the tip's position Jacobian and the row n·J_ω; J̇q̇ stacks the tip's
 acceleration at q̈ = 0 and its angular acceleration about the normal. The desired angle
 goes from φ₀ to φ₁ by the path's timing law. The angle error is taken on the circle,
