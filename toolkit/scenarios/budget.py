@@ -39,7 +39,8 @@ PAIRS_IN_STEP = 24
 SECONDS_PER_PAIR = 1e-4
 
 
-def _duration_text(seconds: float) -> str:
+def duration_text(seconds: float) -> str:
+    """A duration as one short phrase: ``"forever"``, ``"2.5 min"``, ``"0.3 s"``."""
     if not math.isfinite(seconds):
         return "forever"
     for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
@@ -74,7 +75,7 @@ class StepEstimate:
         count = f"{self.steps:.0f}" if self.steps < 1e15 else f"{self.steps:.3g}"
         least = "at least " if self.adaptive else ""
         pairs = f" with {self.pairs} obstacle-link pairs" if self.pairs > PAIRS_IN_STEP else ""
-        return f"{least}{count} steps{pairs}, about {least}{_duration_text(self.seconds)}"
+        return f"{least}{count} steps{pairs}, about {least}{duration_text(self.seconds)}"
 
 
 def seconds_per_step(pairs: int = 0) -> float:
@@ -179,6 +180,7 @@ __all__ = [
     "StepEstimate",
     "check_cap",
     "check_steps",
+    "duration_text",
     "estimate",
     "seconds_per_step",
 ]

@@ -10,11 +10,10 @@ caller raises the cap (``sweep --max-total-steps N``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from toolkit.scenarios.budget import DEFAULT_MAX_STEPS, estimate
+from toolkit.scenarios.budget import DEFAULT_MAX_STEPS, duration_text, estimate
 from toolkit.scenarios.schema import Scenario
 from toolkit.studies.spec import SweepError
 from toolkit.studies.variants import Variant
@@ -22,15 +21,6 @@ from toolkit.studies.variants import Variant
 #: Steps a sweep may take in all unless asked for more: 20 runs at ``run``'s own cap,
 #: about 14 h of CPU at :data:`~toolkit.scenarios.budget.SECONDS_PER_STEP` each.
 DEFAULT_MAX_TOTAL_STEPS = 20 * DEFAULT_MAX_STEPS
-
-
-def _duration(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "forever"
-    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
-        if seconds >= size:
-            return f"{seconds / size:.2g} {unit}"
-    return f"{seconds:.2g} s"
 
 
 @dataclass(frozen=True)
@@ -60,7 +50,7 @@ class SweepEstimate:
         """One line: ``"40 variants, 12 to run: 2.4e+04 steps, about 2 min of CPU (…)"``."""
         return (
             f"{self.variants} variants, {self.to_run} to run: {self.steps:.3g} steps, about "
-            f"{_duration(self.cpu_s)} of CPU ({_duration(self.wall_s)} on {self.workers} "
+            f"{duration_text(self.cpu_s)} of CPU ({duration_text(self.wall_s)} on {self.workers} "
             "worker(s))"
         )
 
