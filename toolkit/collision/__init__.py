@@ -1,7 +1,7 @@
 """True link–obstacle distances with coal: link capsules, the scene, the distance record."""
 
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
-from toolkit.collision.scene import CollisionScene, DistanceError, LinkObstacleDistances
+from toolkit.collision.scene import CollisionScene, DistanceError, LinkObstacleDistances, NearPairs
 
 __all__ = [
     "DEFAULT_LINK_RADIUS",
@@ -9,5 +9,6 @@ __all__ = [
     "DistanceError",
     "LinkCapsule",
     "LinkObstacleDistances",
+    "NearPairs",
     "link_capsules",
 ]

@@ -31,6 +31,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from toolkit import compiled
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
 from toolkit.errors import InputError, ToolkitError
 from toolkit.model.planar_model import PlanarModel
@@ -148,6 +149,27 @@ class LinkObstacleDistances:
         ]
 
 
+@dataclass(frozen=True)
+class NearPairs:
+    """Every pair's signed distance, and ∂d/∂q of the pairs closer than a distance.
+
+    What a barrier of influence d₀ reads (:meth:`CollisionScene.near`): the same coal
+    queries and checks as :meth:`CollisionScene.compute`, with the witness points read and
+    the gradients formed only for the pairs with d < ``within``.
+
+    Attributes:
+        distance: (L, O) signed distance d of every pair [m].
+        rows: Flat (link-major) indices of the pairs with d < ``within``, ascending.
+        gradient: (len(rows), n) ∂d/∂q of those pairs [m/rad].
+        within: The distance they are closer than [m].
+    """
+
+    distance: np.ndarray
+    rows: np.ndarray
+    gradient: np.ndarray
+    within: float
+
+
 class CollisionScene:
     """The link capsules and obstacle prisms of one arm, ready for distance queries.
 
@@ -254,6 +276,8 @@ class CollisionScene:
         self._moves = np.arange(model.dof)[None, :] < np.array(
             [c.joint_id for c in self.capsules], dtype=int
         ).reshape(-1, 1)
+        #: The link of every flat pair index (link-major).
+        self._pair_links = np.repeat(np.arange(len(self.capsules)), len(self.obstacles))
 
     def _result_objects(self) -> list[coal.DistanceResult]:
         """The pairs' result objects of :attr:`geometry_data`, listed once per data object.
@@ -401,6 +425,105 @@ class CollisionScene:
         distance = flat_distance.reshape(n_links, n_obstacles)
         self._require_in_plane(flat_normal, distance)
         return distance
+
+    def near(self, model_data: pin.Data, within: float) -> NearPairs:
+        """Every pair's d, and ∂d/∂q of the pairs with d < ``within`` (:class:`NearPairs`).
+
+        coal computes every pair (or the broad phase's near ones), as for :meth:`compute`;
+        every d is checked to be finite and bounded. The normal and witness point p₁ are read
+        only for the pairs with d < ``within`` (every touching or overlapping pair among
+        them), their normals checked to be unit and in the plane, and ∂d/∂q = −nᵀ J_{p₁}
+        formed for them (:func:`~toolkit.compiled.numba_kernels.distance_gradients` on the
+        compiled path). Where a check fails, every pair is read and checked as
+        :meth:`signed_distances` does: an implausible answer retried, a normal out of the
+        plane refused.
+
+        Args:
+            model_data: Pinocchio data after forward kinematics and joint Jacobians at q.
+            within: The distance below which a pair's gradient is wanted [m], positive.
+        """
+        n_links, n_obstacles, n = len(self.capsules), len(self.obstacles), self.model.dof
+        if not n_obstacles or not n_links:
+            empty = np.zeros(0, dtype=int)
+            return NearPairs(np.zeros((n_links, n_obstacles)), empty, np.zeros((0, n)), within)
+        pin.updateGeometryPlacements(
+            self.model.model, model_data, self.geometry_model, self.geometry_data
+        )
+        broad = self._broad_phase()
+        lookup: dict[int, coal.DistanceResult] | list[coal.DistanceResult]
+        if broad is None:
+            self._exact(None)
+            lookup = self._result_objects()
+            flat_distance = np.array([result.min_distance for result in lookup])
+            flat_normal = None
+        else:
+            near, flat_distance, flat_normal = broad
+            lookup = {}
+            for k, result in zip(near, self._exact(near) or [], strict=True):
+                flat_distance[k] = result.min_distance
+                lookup[int(k)] = result
+        rows = np.flatnonzero(flat_distance < within)
+        # A pair the broad phase skipped (below ``within`` only when within exceeds the
+        # cutoff) keeps its centre-line normal and a zero gradient, as in compute().
+        results = [lookup[k] if isinstance(lookup, list) else lookup.get(k) for k in rows.tolist()]
+        normals = np.zeros((rows.size, 3))
+        for index, result in enumerate(results):
+            if result is not None:
+                normals[index] = result.normal
+            elif flat_normal is not None:
+                normals[index] = flat_normal[rows[index]]
+        kernels = compiled.kernels()
+        plane_normal = self.model.plane.normal
+        if kernels is not None:
+            plausible, _, largest = kernels.pair_checks(
+                flat_distance, normals, plane_normal, _IMPLAUSIBLE
+            )
+        else:
+            plausible = bool(
+                np.all(np.isfinite(flat_distance) & (np.abs(flat_distance) < _IMPLAUSIBLE))
+                and np.all(np.abs(np.linalg.norm(normals, axis=1) - 1.0) < 1e-6)
+            )
+            largest = float(np.abs(normals @ plane_normal).max(initial=0.0))
+        if not (plausible and largest <= _IN_PLANE):
+            return self._near_checked(model_data, within)
+        points = np.zeros((rows.size, 3))
+        skipped = np.zeros(rows.size, dtype=bool)
+        for index, result in enumerate(results):
+            if result is None:
+                skipped[index] = True
+            else:
+                points[index] = result.getNearestPoint1()
+        gradient = self._pair_gradients(model_data, points, normals, rows, skipped)
+        return NearPairs(flat_distance.reshape(n_links, n_obstacles), rows, gradient, within)
+
+    def _pair_gradients(
+        self,
+        model_data: pin.Data,
+        points: np.ndarray,
+        normals: np.ndarray,
+        rows: np.ndarray,
+        skipped: np.ndarray,
+    ) -> np.ndarray:
+        """(k, n) ∂d/∂q = −nᵀ J_{p₁} of pairs ``rows`` (world p₁ and n), zero where skipped."""
+        J = np.asarray(model_data.J).reshape(6, -1)
+        links = self._pair_links[rows]
+        kernels = compiled.kernels()
+        if kernels is not None:
+            order = np.arange(rows.size)
+            gradient = kernels.distance_gradients(points, normals, J, order, links, self._moves)
+        else:
+            gradient = -(normals @ J[:3] + np.cross(points, normals) @ J[3:])
+            gradient *= self._moves[links]
+        gradient[skipped] = 0.0
+        return gradient
+
+    def _near_checked(self, model_data: pin.Data, within: float) -> NearPairs:
+        """:meth:`near` from :meth:`compute`: every pair read, checked, retried or refused."""
+        full = self.compute(model_data, np.zeros(self.model.dof))
+        flat = full.distance.reshape(-1)
+        rows = np.flatnonzero(flat < within)
+        gradient = full.gradient.reshape(flat.size, -1)[rows]
+        return NearPairs(full.distance, rows, gradient, within)
 
     @property
     def link_names(self) -> tuple[str, ...]:

@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.kinematics.manipulability import (
     manipulability_weights,
@@ -33,7 +34,7 @@ from toolkit.kinematics.state_cache import state_property, state_property_names,
 from toolkit.model.planar_model import PlanarModel
 
 if TYPE_CHECKING:
-    from toolkit.collision.scene import CollisionScene, LinkObstacleDistances
+    from toolkit.collision.scene import CollisionScene, LinkObstacleDistances, NearPairs
 
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: The frame origin, the default point of :meth:`Configuration.point_jacobian` and co.
@@ -75,17 +76,20 @@ class Configuration:
         self._memo: dict[Hashable, object] = {}
         frames = model.model.frames
         #: Pinocchio joint each midpoint frame rides on (columns j < parent move it).
-        self._midpoint_parents = np.array(
+        self.midpoint_joints = np.array(
             [int(frames[i].parentJoint) for i in model.midpoint_frame_ids], dtype=int
         )
         #: [midpoint, 1, j]: whether joint j moves midpoint i (it comes before the point).
-        moves = np.arange(model.dof)[None, :] < self._midpoint_parents[:, None]
+        moves = np.arange(model.dof)[None, :] < self.midpoint_joints[:, None]
         self._midpoint_moves = moves[:, None, :]
         #: Whether every joint is revolute (the O(n) manipulability gradient applies).
         self._revolute = np.array(
             [kind == "revolute" for kind in model.chain.joint_types], dtype=bool
         )
         self._all_revolute = bool(self._revolute.all())
+        #: Whether the midpoints are ½(o_j + o_{j+1}) of the joint origins (checked once on the
+        #: compiled path, see :attr:`midpoint_positions`); None until checked.
+        self._origin_midpoints: bool | None = None if self._all_revolute else False
         #: Whether the model has gravity (read once: pinocchio converts it on every access).
         self._gravity = bool(np.any(model.model.gravity.linear))
         self._n = model.dof
@@ -169,8 +173,24 @@ class Configuration:
 
     @state_property
     def midpoint_positions(self) -> np.ndarray:
-        """(n, 2) the thesis's points p_i, midpoints of the links [m]."""
-        return self._midpoint_world @ self.model.plane.basis
+        """(n, 2) the thesis's points p_i, midpoints of the links [m].
+
+        On the compiled path of an all-revolute chain, from the joint origins of the world
+        joint Jacobian (½(o_j + o_{j+1}), o_n the tip: no frame is read per link), once it
+        has been seen to equal the midpoint frames' positions at a state.
+        """
+        kernels = compiled.kernels()
+        if kernels is None or self._origin_midpoints is False:
+            return self._midpoint_world @ self.model.plane.basis
+        v, w = self.planar_joint_motion
+        points = kernels.revolute_midpoints(v, w, self.tip_position)
+        if self._origin_midpoints is None:
+            frames = self._midpoint_world @ self.model.plane.basis
+            scale = max(1.0, float(np.abs(frames).max(initial=0.0)))
+            self._origin_midpoints = bool(np.abs(points - frames).max(initial=0.0) <= 1e-12 * scale)
+            if not self._origin_midpoints:
+                return frames
+        return points
 
     # --- Jacobians -----------------------------------------------------------------
 
@@ -216,6 +236,16 @@ class Configuration:
         return np.atleast_2d(np.array(self.data.J)).reshape(6, -1)
 
     @state_property
+    def planar_joint_motion(self) -> tuple[np.ndarray, np.ndarray]:
+        """(v, w): Bᵀ J_v (2, n) and n·J_ω (n,) of the world joint Jacobian (compiled path)."""
+        kernels = compiled.kernels()
+        plane = self.model.plane
+        if kernels is None:
+            J = self._world_jacobian
+            return plane.to_plane(J[:3]), plane.normal @ J[3:]
+        return kernels.plane_motion(self._world_jacobian, plane.basis, plane.normal)
+
+    @state_property
     def midpoint_jacobians(self) -> np.ndarray:
         r"""(n, 2, n) the Jacobian of every midpoint p_i, in plane coordinates [m/rad].
 
@@ -224,14 +254,26 @@ class Configuration:
 
         .. math:: J_{p}[:, j] = B^T (v_j + \omega_j \times p)
         """
+        kernels = compiled.kernels()
+        if kernels is not None:
+            v, w = self.planar_joint_motion
+            return kernels.points_jacobians(v, w, self.midpoint_positions, self.midpoint_joints)
         return points_jacobians(
             self._world_jacobian, self.model.plane, self._midpoint_world, self._midpoint_moves
         )
 
     @state_property
     def tip_jacobian(self) -> np.ndarray:
-        """J₁ of the tip position, (2, n) [m/rad] (eqs. 4.3, 5.2)."""
-        return self.point_jacobian(self.model.tip_frame_id)
+        """J₁ of the tip position, (2, n) [m/rad] (eqs. 4.3, 5.2).
+
+        On the compiled path from the world joint Jacobian and the tip position (every
+        joint moves the tip: columns v_j + w_j (−p₂, p₁)), without Pinocchio's frame Jacobian.
+        """
+        kernels = compiled.kernels()
+        if kernels is None:
+            return self.point_jacobian(self.model.tip_frame_id)
+        v, w = self.planar_joint_motion
+        return kernels.point_jacobian(v, w, self.tip_position)
 
     @state_property
     def tip_jacobian_with_orientation(self) -> np.ndarray:
@@ -381,9 +423,29 @@ class Configuration:
         computed = self.__dict__.get("distances")
         if computed is not None:
             return computed.distance
+        near = self._memo.get(_NEAR)
+        if near is not None:
+            return near.distance  # type: ignore[attr-defined]
         if self.scene is None:
             raise InputError("this configuration has no collision scene (pass scene=...)")
         return self.scene.signed_distances(self.data)
+
+    def near_distances(self, within: float) -> NearPairs:
+        """Every pair's d and ∂d/∂q of the pairs with d < ``within`` (:meth:`CollisionScene.near`).
+
+        Once per state and distance; what a clearance barrier of influence d₀ reads without
+        the witness points of every pair. Its distances also serve :attr:`signed_distances`.
+
+        Raises:
+            InputError: When the configuration was made without a scene.
+        """
+        if self.scene is None:
+            raise InputError("this configuration has no collision scene (pass scene=...)")
+        memo = self._memo
+        near = memo.get(_NEAR)
+        if near is None or near.within != within:  # type: ignore[attr-defined]
+            near = memo[_NEAR] = self.scene.near(self.data, within)
+        return near  # type: ignore[return-value]
 
     # --- dynamics ------------------------------------------------------------------
 
@@ -421,6 +483,9 @@ class Configuration:
         qdd = pin.aba(self.model.model, self._dynamics, self.q, self.qd, tau)
         return np.array(qdd, dtype=float).reshape(-1)
 
+
+#: The memo key of the last :meth:`Configuration.near_distances`.
+_NEAR = ("configuration", "near_distances")
 
 #: What :meth:`Configuration.update` clears.
 _CACHED = state_property_names(Configuration)

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
 
@@ -57,6 +58,10 @@ class ClearancePotential:
     def violations(self, state: Configuration) -> tuple[Violation, ...]:
         """Active pairs with d <= 0 (touching or overlapping)."""
         active = self._active(state)
+        if compiled.kernels() is not None:
+            near = state.near_distances(self.influence)
+            if not ((near.distance <= 0.0) & active[None, :]).any():
+                return ()
         distances = state.distances
         touching = (distances.distance <= 0.0) & active[None, :]
         if not touching.any():
@@ -72,7 +77,16 @@ class ClearancePotential:
         )
 
     def _near(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        """The distances d and ∂d/∂q of the active pairs with d < d₀, link-major.
+
+        On the compiled path from :meth:`Configuration.near_distances` (witness points of
+        the near pairs only), otherwise from every pair's :attr:`Configuration.distances`.
+        """
         active = self._active(state)
+        if compiled.kernels() is not None:
+            near = state.near_distances(self.influence)
+            keep = active[near.rows % active.size]
+            return near.distance.reshape(-1)[near.rows[keep]], near.gradient[keep]
         distances = state.distances
         d = distances.distance[:, active]
         gradient = distances.gradient[:, active]

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.obstacles.shapes import Circle, Obstacle, Rectangle
 from toolkit.potentials.base import Violation, require_domain, require_gain
@@ -88,6 +89,10 @@ class ThesisObstaclePotential:
         # Circles: centre c and 1 / r².
         self._circle_centers = np.array([o.center for o in discs]).reshape(-1, 2)
         self._inverse_r2 = np.array([1.0 / o.radius**2 for o in discs])
+        #: The compiled kernel's view: (r₀₀, r₀₁, r₁₀, r₁₁) per rectangle.
+        self._rotations = np.ascontiguousarray(
+            np.column_stack([self._r00, self._r01, self._r10, self._r11]).reshape(-1, 4)
+        )
 
     def _evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """C_o and ∂C_o/∂p at every point and obstacle: (P, O) and (P, O, 2) [1/m].
@@ -133,8 +138,23 @@ class ThesisObstaclePotential:
 
     def _contours(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """C_o(p_i) (n, O) and ∂C_o/∂p (n, O, 2), once per state."""
-        return state.cached(
-            (id(self), "contours"), lambda: self._evaluate(state.midpoint_positions)
+        return state.cached((id(self), "contours"), lambda: self._compute(state.midpoint_positions))
+
+    def _compute(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_evaluate`, by :func:`~toolkit.compiled.numba_kernels.thesis_contours`."""
+        kernels = compiled.kernels()
+        if kernels is None:
+            return self._evaluate(points)
+        return kernels.thesis_contours(
+            points,
+            self._rectangle_centers,
+            self._rotations,
+            self._inverse_half,
+            self._rectangles,
+            self._circle_centers,
+            self._inverse_r2,
+            self._circles,
+            len(self.obstacles),
         )
 
     def contours(self, state: Configuration) -> np.ndarray:
@@ -169,5 +189,17 @@ class ThesisObstaclePotential:
         values, gradients = self._contours(state)
         if values.size == 0:
             return np.zeros(state.model.dof)
+        kernels = compiled.kernels()
+        if kernels is not None:
+            v, w = state.planar_joint_motion
+            return kernels.thesis_gradient(
+                values,
+                gradients,
+                self.gain,
+                v,
+                w,
+                state.midpoint_positions,
+                state.midpoint_joints,
+            )
         forces = np.einsum("po,pok->pk", self.gain / (values - 1.0) ** 2, gradients)
         return -np.einsum("pk,pkn->n", forces, state.midpoint_jacobians)

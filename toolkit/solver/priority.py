@@ -31,10 +31,16 @@ from typing import Literal
 
 import numpy as np
 
-from toolkit import linalg
+from toolkit import compiled, linalg
 from toolkit.deprecations import moved_names_getattr
 from toolkit.errors import InputError
-from toolkit.solver.pseudoinverse import Inversion, Inverter, PseudoInverse
+from toolkit.solver.pseudoinverse import (
+    CLOSED_FORM_CONDITION,
+    DampedPseudoInverse,
+    Inversion,
+    Inverter,
+    PseudoInverse,
+)
 
 
 @dataclass(frozen=True)
@@ -104,6 +110,9 @@ class PrioritySolver:
         """
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise InputError(f"n must be a whole number >= 1, got {n!r}")
+        fused = self._fused(levels, n)
+        if fused is not None:
+            return fused
         x = np.zeros(n)
         projector: np.ndarray | None = None  # None: the identity, before any level
         orthogonal = (
@@ -161,6 +170,57 @@ class PrioritySolver:
         if projector is None:
             projector = np.eye(n)
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
+
+    def _fused(self, levels: Sequence[PriorityLevel], n: int) -> PrioritySolution | None:
+        """The compiled two-level solve (:func:`~toolkit.compiled.numba_kernels.two_level_exact`).
+
+        For the stack of the thesis: a 2×n first level, then J₂ = I (4.18), exact
+        strategy, an exact or damped pseudoinverse first. ``None`` (the reference loop solves
+        it) for any other stack, on the numpy reference path, or where the kernel reports
+        that the reference takes another branch (near-singular, damped, non-finite).
+        """
+        if self.strategy != "exact" or len(levels) != 2:
+            return None
+        first, second = levels
+        J, b1, b2 = first.jacobian, first.target, second.target
+        if not (
+            type(J) is np.ndarray
+            and J.shape == (2, n)
+            and J.dtype == np.float64
+            and type(b1) is np.ndarray
+            and b1.shape == (2,)
+            and b1.dtype == np.float64
+            and type(b2) is np.ndarray
+            and b2.shape == (n,)
+            and b2.dtype == np.float64
+            and type(second.jacobian) is np.ndarray
+            and second.jacobian.shape == (n, n)
+            and _is_identity(second.jacobian)
+            and type(self.inverse) is PseudoInverse
+        ):
+            return None
+        inverter = self.first_inverse
+        if type(inverter) is PseudoInverse:
+            epsilon, max_damping = -1.0, 0.0
+        elif type(inverter) is DampedPseudoInverse:
+            epsilon, max_damping = inverter.epsilon, inverter.max_damping
+        else:
+            return None
+        kernels = compiled.kernels()
+        if kernels is None:
+            return None
+        status, x, inverse, s1, s2, projector, rank = kernels.two_level_exact(
+            J, b1, b2, inverter.rcond, epsilon, max_damping, CLOSED_FORM_CONDITION
+        )
+        if status != kernels.SOLVED:
+            return None
+        sigma = np.zeros(n)
+        sigma[:rank] = 1.0
+        inversions = (
+            Inversion(inverse, np.array([s1, s2]), 0.0, 2),
+            Inversion(projector, sigma, 0.0, rank),
+        )
+        return PrioritySolution(x, tuple(levels), inversions, np.zeros((n, n)))
 
 
 def _matrix(values: object) -> np.ndarray:
