@@ -1,6 +1,6 @@
 """The compiled path of the control step equals the numpy reference path to 1e-10.
 
-Every quantity the kernels of :mod:`toolkit.compiled.numba_kernels` feed (the planar
+Every quantity the kernels of :mod:`toolkit.compiled.step_kernels` feed (the planar
 Jacobians, the midpoints, the thesis potential, the clearance barrier's near pairs, the
 two-level solve) and every controller output is computed twice on the same states: on the
 compiled path (the default) and inside :func:`toolkit.compiled.reference_path`. The arms:
@@ -26,7 +26,7 @@ from tests.regression_cases import LEVELS, POTENTIALS, PRESETS, SOLVERS, arm_cas
 from tests.regression_cases import states as regression_states
 from toolkit import compiled, linalg
 from toolkit.collision.scene import CollisionScene
-from toolkit.compiled import numba_kernels
+from toolkit.compiled import _step_kernels as step_kernels
 from toolkit.errors import InputError, ToolkitError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.loader import load
@@ -55,7 +55,14 @@ def _both(compute):  # type: ignore[no-untyped-def]
     return fast, reference
 
 
-STATE_KEYS = ("tip_position", "tip_jacobian", "midpoint_positions", "midpoint_jacobians")
+STATE_KEYS = (
+    "tip_position",
+    "tip_jacobian",
+    "midpoint_positions",
+    "midpoint_jacobians",
+    "manipulability",
+    "manipulability_gradient",
+)
 
 
 def _arm_cases():  # type: ignore[no-untyped-def]
@@ -195,12 +202,12 @@ def test_pair_checks_flag_what_the_reference_checks() -> None:
     normal = np.array([0.0, 0.0, 1.0])
     unit = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     d = np.array([0.3, 0.5, 2.0])
-    assert numba_kernels.pair_checks(d, unit, normal, 1e3) == (True, 0, 0.0)
-    assert not numba_kernels.pair_checks(np.array([0.3, np.nan]), unit, normal, 1e3)[0]
-    assert not numba_kernels.pair_checks(np.array([0.3, -1e300]), unit, normal, 1e3)[0]
-    assert not numba_kernels.pair_checks(d, np.array([[0.0, 0.0, 0.0]]), normal, 1e3)[0]
+    assert step_kernels.pair_checks(d, unit, normal, 1e3) == (True, 0, 0.0)
+    assert not step_kernels.pair_checks(np.array([0.3, np.nan]), unit, normal, 1e3)[0]
+    assert not step_kernels.pair_checks(np.array([0.3, -1e300]), unit, normal, 1e3)[0]
+    assert not step_kernels.pair_checks(d, np.array([[0.0, 0.0, 0.0]]), normal, 1e3)[0]
     tilted = np.array([[1.0, 0.0, 0.0], [0.6, 0.0, 0.8]])
-    plausible, worst, largest = numba_kernels.pair_checks(d, tilted, normal, 1e3)
+    plausible, worst, largest = step_kernels.pair_checks(d, tilted, normal, 1e3)
     assert plausible and worst == 1 and largest == pytest.approx(0.8)
 
 
@@ -228,22 +235,22 @@ def test_the_two_level_kernel_equals_the_reference_loop(solver: PrioritySolver) 
                 _close(a.inverse, b.inverse, "inverse")
                 _close(a.singular_values, b.singular_values, "singular values")
                 assert (a.rank, a.damping) == (b.rank, b.damping)
-            status = numba_kernels.two_level_exact(J, b1, b2, 1e-10, -1.0, 0.0, 100.0)[0]
-            kernel_cases += status == numba_kernels.SOLVED
+            status = step_kernels.two_level_exact(J, b1, b2, 1e-10, -1.0, 0.0, 100.0)[0]
+            kernel_cases += status == step_kernels.SOLVED
     assert kernel_cases >= 100  # most cases took the kernel, the others the reference
 
 
 def test_the_kernel_hands_over_where_the_reference_branches() -> None:
     J = np.array([[1.0, 0.0, 0.5], [0.0, 1.0, 0.2]])
     b1, b2 = np.array([0.1, 0.2]), np.array([0.3, -0.1, 0.2])
-    assert numba_kernels.two_level_exact(J, b1, b2, 1e-10, -1.0, 0.0, 100.0)[0] == 0
+    assert step_kernels.two_level_exact(J, b1, b2, 1e-10, -1.0, 0.0, 100.0)[0] == 0
     singular = np.array([[1.0, 0.0, 0.5], [2.0, 0.0, 1.0]])
-    status = numba_kernels.two_level_exact(singular, b1, b2, 1e-10, -1.0, 0.0, 100.0)[0]
-    assert status == numba_kernels.NOT_CLOSED_FORM
-    status = numba_kernels.two_level_exact(J, b1, b2, 1e-10, 5.0, 0.1, 100.0)[0]
-    assert status == numba_kernels.DAMPED
-    status = numba_kernels.two_level_exact(J, b1 * np.nan, b2, 1e-10, -1.0, 0.0, 100.0)[0]
-    assert status == numba_kernels.NOT_FINITE
+    status = step_kernels.two_level_exact(singular, b1, b2, 1e-10, -1.0, 0.0, 100.0)[0]
+    assert status == step_kernels.NOT_CLOSED_FORM
+    status = step_kernels.two_level_exact(J, b1, b2, 1e-10, 5.0, 0.1, 100.0)[0]
+    assert status == step_kernels.DAMPED
+    status = step_kernels.two_level_exact(J, b1 * np.nan, b2, 1e-10, -1.0, 0.0, 100.0)[0]
+    assert status == step_kernels.NOT_FINITE
     solver = PrioritySolver()
     for bad in (_two_level(J, b1 * np.nan, b2), _two_level(J, b1, b2 * np.inf)):
         with pytest.raises(InputError, match="non-finite"):
@@ -253,13 +260,13 @@ def test_the_kernel_hands_over_where_the_reference_branches() -> None:
 
 
 def test_the_reference_path_switch_nests_and_restores() -> None:
-    assert compiled.kernels() is numba_kernels
+    assert compiled.kernels() is step_kernels
     with compiled.reference_path():
         assert compiled.kernels() is None
         with compiled.reference_path():
             assert compiled.kernels() is None
         assert compiled.kernels() is None
-    assert compiled.kernels() is numba_kernels
+    assert compiled.kernels() is step_kernels
 
 
 def test_the_environment_variable_selects_the_reference_path() -> None:
@@ -271,3 +278,25 @@ def test_the_environment_variable_selects_the_reference_path() -> None:
         )
         assert out.returncode == 0, out.stderr
         assert out.stdout.strip() == expected
+
+
+def test_an_update_drops_every_quantity_of_the_state_before() -> None:
+    from toolkit.kinematics.configuration import CACHED
+
+    case = arm_case("arm4")
+    q, qd = regression_states(case, 33)
+    state = Configuration(case.model, q[0], qd[0], scene=case.scene)
+    fresh = Configuration(case.model, q[1], qd[1], scene=case.scene)
+    names = sorted(CACHED - {"distances"})
+    for name in names:
+        getattr(state, name)
+    state.update(q[1], qd[1])
+    for name in names:
+        value, expected = getattr(state, name), getattr(fresh, name)
+        if isinstance(value, tuple):
+            for a, b in zip(value, expected, strict=True):
+                _close(a, b, name)
+        elif value is None:
+            assert expected is None, name
+        else:
+            _close(value, expected, name)

@@ -10,13 +10,17 @@ exact priority solver, with three obstacles placed relative to the arm's reach R
 - ``thesis``: the thesis's P_o of (5.12) at the link midpoints;
 - ``manipulability``: p = −w of (5.16).
 
-The kernel is the sequence of Pinocchio and coal calls that the evaluation needs, made
-directly: forward kinematics with q̇, joint Jacobians, frame placements, the tip's frame
-Jacobian; at acceleration level also the tip's classical acceleration, CRBA and RNEA; with
-the clearance potential also the geometry placements and all distances (with the scene's
-distance requests: signed, GJK to 1e-12). Evaluation and
-kernel are timed interleaved, in the same run, on the same states; medians are reported,
-and their ratio is what a busy machine leaves comparable.
+The kernel is the sequence of Pinocchio and coal calls that the compiled evaluation
+makes, made directly on fresh data: forward kinematics with q̇, joint Jacobians, frame
+placements; at acceleration level also the tip's classical acceleration and ABA (the
+potential task's free acceleration, 5.9); with the clearance potential also the geometry
+placements and all distances (with the scene's distance requests: signed, GJK to 1e-12).
+(The tip Jacobian is formed from the joint Jacobians, so Pinocchio's frame Jacobian is no
+longer called; the rows measured before the compiled path counted it, and CRBA and RNEA in
+place of ABA.) Each row times three calls interleaved, on the same states: the evaluation
+on the compiled path, the same evaluation on the numpy reference path
+(:func:`toolkit.compiled.reference_path`) and the kernel; medians are reported, and their
+ratios are what a busy machine leaves comparable.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from toolkit import compiled
 from toolkit.bench.timing import interleaved, median_us
 from toolkit.collision.scene import CollisionScene
 from toolkit.description.arm_spec import planar_arm
@@ -76,14 +81,25 @@ class BenchRecord:
     obstacles: int
     eval_us: float
     kernel_us: float
+    reference_us: float
 
     @property
     def ratio(self) -> float:
-        """Eval / kernel."""
+        """Eval / kernel (the compiled path)."""
         return self.eval_us / self.kernel_us
 
+    @property
+    def reference_ratio(self) -> float:
+        """Eval / kernel on the numpy reference path."""
+        return self.reference_us / self.kernel_us
+
+    @property
+    def speedup(self) -> float:
+        """Reference / compiled evaluation time."""
+        return self.reference_us / self.eval_us
+
     def as_dict(self) -> dict[str, object]:
-        """JSON record: ``arm``, ``dof``, ``level``, ``potential``, ``obstacles``, times, ratio."""
+        """JSON record: ``arm``, ``dof``, ``level``, ``potential``, ``obstacles``, times, ratios."""
         return {
             "arm": self.arm,
             "dof": self.dof,
@@ -93,6 +109,9 @@ class BenchRecord:
             "eval_us": round(self.eval_us, 2),
             "kernel_us": round(self.kernel_us, 2),
             "ratio": round(self.ratio, 2),
+            "reference_us": round(self.reference_us, 2),
+            "reference_ratio": round(self.reference_ratio, 2),
+            "speedup": round(self.speedup, 2),
         }
 
 
@@ -174,15 +193,15 @@ def kernel(controller: TaskPriorityController) -> Callable[[np.ndarray, np.ndarr
     zeros = np.zeros(model.dof)
     tip = model.tip_frame_id
 
+    dynamics = pinocchio_model.createData()
+
     def run(q: np.ndarray, qd: np.ndarray) -> None:
         pin.forwardKinematics(pinocchio_model, data, q, qd, zeros)
         pin.computeJointJacobians(pinocchio_model, data)
         pin.updateFramePlacements(pinocchio_model, data)
-        pin.getFrameJacobian(pinocchio_model, data, tip, world)
         if acceleration:
             pin.getFrameClassicalAcceleration(pinocchio_model, data, tip, world)
-            pin.crba(pinocchio_model, data, q)
-            pin.rnea(pinocchio_model, data, q, qd, zeros)
+            pin.aba(pinocchio_model, dynamics, q, qd, zeros)
         if distances and scene is not None and geometry is not None:
             pin.updateGeometryPlacements(pinocchio_model, data, scene.geometry_model, geometry)
             pin.computeDistances(scene.geometry_model, geometry)
@@ -238,11 +257,16 @@ def bench_one(
         q, qd = states[k % len(states)]
         return controller.evaluate(TIME, q, qd)
 
+    def reference(k: int) -> object:
+        with compiled.reference_path():
+            return evaluation(k)
+
     def kernel_calls(k: int) -> None:
         q, qd = states[k % len(states)]
         run_kernel(q, qd)
 
-    times = interleaved({"eval": evaluation, "kernel": kernel_calls}, repeat)
+    calls = {"eval": evaluation, "reference": reference, "kernel": kernel_calls}
+    times = interleaved(calls, repeat, warmup=3)
     return BenchRecord(
         arm,
         model.dof,
@@ -251,6 +275,7 @@ def bench_one(
         len(controller.scene.obstacles) if controller.scene is not None else 0,
         median_us(times["eval"]),
         median_us(times["kernel"]),
+        median_us(times["reference"]),
     )
 
 

@@ -164,13 +164,19 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(
         f"{'arm':<10}{'n':>4}  {'level':<13}{'potential':<15}{'eval [µs]':>11}"
-        f"{'kernel [µs]':>13}{'ratio':>9}"
+        f"{'kernel [µs]':>13}{'ratio':>8}{'numpy [µs]':>12}{'ratio':>8}{'speed-up':>10}"
     )
     for r in records:
         print(
             f"{r.arm:<10}{r.dof:>4}  {r.level:<13}{r.potential:<15}{r.eval_us:>11.1f}"
-            f"{r.kernel_us:>13.1f}{r.ratio:>9.2f}"
+            f"{r.kernel_us:>13.1f}{r.ratio:>8.2f}{r.reference_us:>12.1f}"
+            f"{r.reference_ratio:>8.2f}{r.speedup:>10.2f}"
         )
+    print(
+        "\neval: the compiled path (the default); numpy: the same evaluation on the numpy "
+        "reference path;\nratio: evaluation / kernel (its Pinocchio and coal calls), "
+        "all three timed interleaved"
+    )
     slopes = scaling_exponents(records)
     if slopes:
         print("\nevaluation cost ~ n^k from n = 7 (least squares over the arms run):")

@@ -433,7 +433,7 @@ class CollisionScene:
         every d is checked to be finite and bounded. The normal and witness point p₁ are read
         only for the pairs with d < ``within`` (every touching or overlapping pair among
         them), their normals checked to be unit and in the plane, and ∂d/∂q = −nᵀ J_{p₁}
-        formed for them (:func:`~toolkit.compiled.numba_kernels.distance_gradients` on the
+        formed for them (``_step_kernels.distance_gradients`` on the
         compiled path). Where a check fails, every pair is read and checked as
         :meth:`signed_distances` does: an implausible answer retried, a normal out of the
         plane refused.

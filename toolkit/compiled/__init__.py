@@ -1,16 +1,19 @@
-"""The compiled path of the control step: numba kernels behind today's interfaces.
+"""The compiled path of the control step: C kernels behind today's interfaces.
 
-The kernels (:mod:`toolkit.compiled.numba_kernels`) fuse the per-step arithmetic that the numpy
-reference does in many small array operations: the planar point Jacobians, the thesis's
-obstacle potential, the clearance gradient and the two-level priority solve. The objects
-that use them (:class:`~toolkit.kinematics.Configuration`, the potentials, the collision
-scene, :class:`~toolkit.solver.PrioritySolver`) keep their numpy code as the reference
-path, which the tests hold the compiled one to (1e-10, ``tests/test_compiled.py``).
+The kernels (the extension ``toolkit.compiled._step_kernels``, source
+``toolkit/compiled/step_kernels.c``, signatures in ``_step_kernels.pyi``) fuse the per-step
+arithmetic that the numpy reference does in many small array operations: the planar point
+Jacobians and midpoints, the thesis's obstacle potential, the clearance gradient, the
+manipulability gradient, the joint-limit barrier and the two-level priority solve. The
+objects that use them (:class:`~toolkit.kinematics.Configuration`, the potentials, the
+collision scene, :class:`~toolkit.solver.PrioritySolver`) keep their numpy code as the
+reference path, which the tests hold the compiled one to (1e-10, ``tests/test_compiled.py``).
 
 Whether the compiled path is used is decided per call by :func:`kernels`: it returns the
 kernel module, or ``None`` inside :func:`reference_path` or when the environment variable
-``TOOLKIT_REFERENCE_PATH`` is ``1``. numba is imported on the first call that asks for the
-kernels, never by commands that do not step a controller (``--help``, ``list``).
+``TOOLKIT_REFERENCE_PATH`` is ``1``. The extension is imported on the first call that asks
+for the kernels (it loads in about a millisecond). It is built by ``pip install`` (so by
+``make setup``) with the platform's C compiler against numpy's headers (``setup.py``).
 """
 
 from toolkit.compiled.switch import REFERENCE_VARIABLE, kernels, reference_path

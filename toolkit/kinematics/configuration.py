@@ -30,7 +30,12 @@ from toolkit.kinematics.planar_jacobians import (
     points_jacobians,
 )
 from toolkit.kinematics.spatial import cross, point_jacobian_from_frame
-from toolkit.kinematics.state_cache import state_property, state_property_names, state_vector
+from toolkit.kinematics.state_cache import (
+    COMPUTED,
+    state_property,
+    state_property_names,
+    state_vector,
+)
 from toolkit.model.planar_model import PlanarModel
 
 if TYPE_CHECKING:
@@ -66,6 +71,8 @@ class Configuration:
                 if hasattr(scene, "model")
                 else f"scene must be a CollisionScene, got {type(scene).__name__}"
             )
+        #: The state properties computed since the last update (what the next one clears).
+        self.__dict__[COMPUTED] = []
         self.model = model
         self.scene = scene
         self.data = model.model.createData()
@@ -107,8 +114,10 @@ class Configuration:
         self.q = state_vector(q, n, "q")
         self.qd = state_vector(qd, n, "qd")
         cache = self.__dict__
-        for key in _CACHED:
+        computed: list[str] = cache[COMPUTED]
+        for key in computed:
             cache.pop(key, None)
+        computed.clear()
         self._memo.clear()
         model, data = self.model.model, self.data
         pin.forwardKinematics(model, data, self.q, self.qd, self._zeros)
@@ -349,11 +358,30 @@ class Configuration:
     # --- manipulability ------------------------------------------------------------
 
     @state_property
+    def _compiled_manipulability(self) -> tuple[float, np.ndarray] | None:
+        """(w, ∂w/∂q) by ``_step_kernels.revolute_manipulability``.
+
+        None off the compiled path, for chains with a prismatic joint, and where the
+        reference takes the SVD (near a singularity).
+        """
+        kernels = compiled.kernels()
+        if kernels is None or not self._all_revolute:
+            return None
+        v, w = self.planar_joint_motion
+        found, value, gradient = kernels.revolute_manipulability(
+            self.tip_jacobian, v, w, self.tip_position
+        )
+        return (value, gradient) if found else None
+
+    @state_property
     def manipulability(self) -> float:
         """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²].
 
         w = σ₁σ₂; for n = 1, J₁J₁ᵀ has rank 1 and w = 0.
         """
+        fused = self._compiled_manipulability
+        if fused is not None:
+            return fused[0]
         gram = self._tip_gram
         if gram is not None:
             return gram[3]
@@ -384,6 +412,9 @@ class Configuration:
         n − 1); the formula then gives the derivative along the v₂ numpy returns, a
         bounded direction along which w rises at least at the rate |∂w/∂q|.
         """
+        fused = self._compiled_manipulability
+        if fused is not None:
+            return fused[1]
         gram = self._tip_gram
         svd = None if gram is not None else self._tip_singular_values
         weights = manipulability_weights(self.tip_jacobian, gram, svd)
@@ -487,5 +518,5 @@ class Configuration:
 #: The memo key of the last :meth:`Configuration.near_distances`.
 _NEAR = ("configuration", "near_distances")
 
-#: What :meth:`Configuration.update` clears.
-_CACHED = state_property_names(Configuration)
+#: Every per-state quantity (what :meth:`Configuration.update` may have to clear).
+CACHED = state_property_names(Configuration)

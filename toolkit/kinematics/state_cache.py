@@ -24,10 +24,16 @@ MAX_STATE = 1.0e6
 _MAX_SQUARED = MAX_STATE * MAX_STATE
 
 
+#: The instance attribute (a list) where a :class:`state_property` notes each name it
+#: computed, so that an update drops those and no others.
+COMPUTED = "_computed_state_properties"
+
+
 class state_property(cached_property[_T]):  # noqa: N801 (a decorator, like its base)
     """``functools.cached_property`` without its lock (Python 3.11 takes one per access).
 
-    A Configuration is read from one thread, and :meth:`Configuration.update` clears these.
+    A Configuration is read from one thread, and :meth:`Configuration.update` clears these:
+    each computed name is noted in the instance's :data:`COMPUTED` list when it has one.
     """
 
     def __get__(self, instance, owner=None):
@@ -38,6 +44,9 @@ class state_property(cached_property[_T]):  # noqa: N801 (a decorator, like its 
         if name in cache:
             return cache[name]
         value = cache[name] = self.func(instance)
+        computed = cache.get(COMPUTED)
+        if computed is not None:
+            computed.append(name)
         return value
 
 

@@ -141,7 +141,7 @@ class ThesisObstaclePotential:
         return state.cached((id(self), "contours"), lambda: self._compute(state.midpoint_positions))
 
     def _compute(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_evaluate`, by :func:`~toolkit.compiled.numba_kernels.thesis_contours`."""
+        """:meth:`_evaluate`, by ``_step_kernels.thesis_contours``."""
         kernels = compiled.kernels()
         if kernels is None:
             return self._evaluate(points)

@@ -172,7 +172,7 @@ class PrioritySolver:
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
 
     def _fused(self, levels: Sequence[PriorityLevel], n: int) -> PrioritySolution | None:
-        """The compiled two-level solve (:func:`~toolkit.compiled.numba_kernels.two_level_exact`).
+        """The compiled two-level solve (``_step_kernels.two_level_exact``).
 
         For the stack of the thesis: a 2×n first level, then J₂ = I (4.18), exact
         strategy, an exact or damped pseudoinverse first. ``None`` (the reference loop solves

@@ -1,0 +1,117 @@
+"""Signatures of the C kernels of the control step (``toolkit/compiled/step_kernels.c``).
+
+Each kernel computes what the numpy reference named in its docstring computes, in loops
+instead of temporary arrays; arguments are converted to C-contiguous float64 (int64, bool)
+arrays and a wrong shape is a ValueError. Where the reference would take another branch the
+kernel returns a status or a flag instead of raising. Planar conventions: ``v`` (2, n) and
+``w`` (n,) are Bᵀ J_v and n·J_ω of the world joint Jacobian.
+"""
+
+import numpy as np
+
+#: :func:`two_level_exact` solved the stack.
+SOLVED: int
+#: The first level is not a well-conditioned 2×n matrix (the reference takes the SVD route).
+NOT_CLOSED_FORM: int
+#: An entry is not finite (the reference raises).
+NOT_FINITE: int
+#: The first level is damped, λ² > 0 (the reference inverts the projected identity by SVD).
+DAMPED: int
+
+def plane_motion(
+    world_jacobian: np.ndarray, basis: np.ndarray, normal: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(v, w): Bᵀ J_v (2, n) and n·J_ω (n,) of the (6, n) world joint Jacobian."""
+
+def revolute_midpoints(v: np.ndarray, w: np.ndarray, tip: np.ndarray) -> np.ndarray:
+    """(n, 2) link midpoints ½(o_j + o_{j+1}), o_j = w_j (−v₂, v₁) (revolute), o_n the tip."""
+
+def points_jacobians(
+    v: np.ndarray, w: np.ndarray, points: np.ndarray, parents: np.ndarray
+) -> np.ndarray:
+    """(P, 2, n): column j of point i is v_j + w_j (−p₂, p₁) for j < ``parents[i]``.
+
+    Reference: :func:`toolkit.kinematics.planar_jacobians.points_jacobians`.
+    """
+
+def point_jacobian(v: np.ndarray, w: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """(2, n) the Jacobian of a plane point moved by every joint (the tip) [m/rad]."""
+
+def thesis_contours(
+    points: np.ndarray,
+    rectangle_centers: np.ndarray,
+    rotations: np.ndarray,
+    inverse_half: np.ndarray,
+    rectangle_columns: np.ndarray,
+    circle_centers: np.ndarray,
+    inverse_r2: np.ndarray,
+    circle_columns: np.ndarray,
+    obstacles: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """C_o (P, O) and ∂C_o/∂p (P, O, 2) of eq. (5.15) [1/m].
+
+    Reference: ``ThesisObstaclePotential._evaluate``.
+    """
+
+def thesis_gradient(
+    values: np.ndarray,
+    gradients: np.ndarray,
+    gain: float,
+    v: np.ndarray,
+    w: np.ndarray,
+    points: np.ndarray,
+    parents: np.ndarray,
+) -> np.ndarray:
+    """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} (5.12) [J/rad].
+
+    Reference: ``ThesisObstaclePotential.gradient``.
+    """
+
+def distance_gradients(
+    points: np.ndarray,
+    normals: np.ndarray,
+    world_jacobian: np.ndarray,
+    rows: np.ndarray,
+    links: np.ndarray,
+    moves: np.ndarray,
+) -> np.ndarray:
+    """(k, n) ∂d/∂q = −(n·v_j + (p₁ × n)·ω_j) of pairs ``rows``, for the joints moving each link.
+
+    Reference: ``CollisionScene.compute``.
+    """
+
+def pair_checks(
+    distance: np.ndarray, normals: np.ndarray, plane_normal: np.ndarray, implausible: float
+) -> tuple[bool, int, float]:
+    """(plausible, out-of-plane row, its component) of coal's answers.
+
+    Plausible: every d finite with |d| < ``implausible`` and every normal a unit vector to
+    1e-6. Reference: the checks of ``CollisionScene.signed_distances``.
+    """
+
+def two_level_exact(
+    J: np.ndarray,
+    b1: np.ndarray,
+    b2: np.ndarray,
+    rcond: float,
+    epsilon: float,
+    max_damping: float,
+    closed_form_condition: float,
+) -> tuple[int, np.ndarray, np.ndarray, float, float, np.ndarray, int]:
+    """(status, x, J^#, σ₁, σ₂, N, rank N) of a 2×n level over J₂ = I (4.17), (4.18).
+
+    x₁ = J^# b₁, N = I − J^# J, x = x₁ + N (b₂ − x₁), J^# the closed-form (damped, ε ≥ 0)
+    pseudoinverse. Reference: :meth:`toolkit.solver.PrioritySolver.solve`.
+    """
+
+def revolute_manipulability(
+    J: np.ndarray, v: np.ndarray, w: np.ndarray, tip: np.ndarray
+) -> tuple[bool, float, np.ndarray]:
+    """(found, w, ∂w/∂q) of w = √det(J₁J₁ᵀ) (5.16) of a revolute chain, by the Gram route.
+
+    Reference: :mod:`toolkit.kinematics.manipulability`; ``found`` is False where it takes the
+    SVD (n < 2, det ≤ 10⁻¹² (a + c)²).
+    """
+
+def joint_limit_gradient(q: np.ndarray, q_max: np.ndarray, gain: float) -> tuple[bool, np.ndarray]:
+    """(inside, ∂P_J/∂θ) of eq. (5.13); ``inside`` False when some |θ_i| ≥ θ_i,max."""

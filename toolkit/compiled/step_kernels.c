@@ -1,0 +1,625 @@
+/*
+ * The compiled kernels of the control step (module toolkit.compiled._step_kernels).
+ *
+ * Each function computes what a numpy reference elsewhere in the package computes, with the
+ * same formulas in loops instead of temporary arrays; the references are named in
+ * toolkit/compiled/step_kernels.pyi and the tests hold every kernel to its reference to
+ * 1e-10 (tests/test_compiled.py). A kernel never raises on numbers: where the reference
+ * takes another branch (a near-singular matrix, a non-finite entry, a state outside a
+ * domain) it returns a status or a flag and the caller runs the reference. Arguments are
+ * converted to C-contiguous float64 (int64, bool) arrays and their shapes are checked: a
+ * wrong shape is a ValueError, never a read out of bounds.
+ *
+ * Planar conventions (toolkit/kinematics/planar_jacobians.py): v (2, n) and w (n,) are the
+ * in-plane linear and normal angular parts of the world joint Jacobian, so the Jacobian of
+ * a plane point p has columns v_j + w_j (-p2, p1) for the joints that move it.
+ *
+ * Compiled with the platform's C compiler by setuptools (setup.py), without fast-math:
+ * every operation is the IEEE one of the numpy reference, only summed in another order.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+#include <math.h>
+
+/* Statuses of two_level_exact. */
+#define SOLVED 0
+#define NOT_CLOSED_FORM 1
+#define NOT_FINITE 2
+#define DAMPED 3
+
+/* ---- argument handling ------------------------------------------------------------- */
+
+/* A C-contiguous array of `type` with `ndim` dimensions (a new reference), or NULL. */
+static PyArrayObject *as_array(PyObject *object, int type, int ndim, const char *name) {
+    PyArrayObject *array = (PyArrayObject *)PyArray_FROMANY(
+        object, type, ndim, ndim, NPY_ARRAY_IN_ARRAY);
+    if (array == NULL) {
+        PyErr_Format(PyExc_ValueError, "%s must be a %d-D numeric array", name, ndim);
+    }
+    return array;
+}
+
+/* Whether dimension `axis` of `array` has `size` entries (ValueError otherwise). */
+static int has_size(PyArrayObject *array, int axis, npy_intp size, const char *name) {
+    if (PyArray_DIM(array, axis) != size) {
+        PyErr_Format(PyExc_ValueError, "%s: axis %d has %zd entries, expected %zd", name, axis,
+                     (Py_ssize_t)PyArray_DIM(array, axis), (Py_ssize_t)size);
+        return 0;
+    }
+    return 1;
+}
+
+static PyArrayObject *new_array(int ndim, npy_intp *dims, int zeros) {
+    return (PyArrayObject *)(zeros ? PyArray_ZEROS(ndim, dims, NPY_DOUBLE, 0)
+                                   : PyArray_EMPTY(ndim, dims, NPY_DOUBLE, 0));
+}
+
+#define D(array) ((double *)PyArray_DATA(array))
+#define I(array) ((npy_int64 *)PyArray_DATA(array))
+#define B(array) ((npy_bool *)PyArray_DATA(array))
+
+/* Release up to eight arrays (NULL allowed). */
+static void release(PyArrayObject *a, PyArrayObject *b, PyArrayObject *c, PyArrayObject *d,
+                    PyArrayObject *e, PyArrayObject *f, PyArrayObject *g, PyArrayObject *h) {
+    Py_XDECREF(a); Py_XDECREF(b); Py_XDECREF(c); Py_XDECREF(d);
+    Py_XDECREF(e); Py_XDECREF(f); Py_XDECREF(g); Py_XDECREF(h);
+}
+
+/* ---- planar kinematics ------------------------------------------------------------- */
+
+static PyObject *plane_motion(PyObject *self, PyObject *args) {
+    PyObject *oj, *ob, *on;
+    if (!PyArg_ParseTuple(args, "OOO", &oj, &ob, &on)) return NULL;
+    PyArrayObject *J = as_array(oj, NPY_DOUBLE, 2, "world_jacobian");
+    PyArrayObject *basis = J ? as_array(ob, NPY_DOUBLE, 2, "basis") : NULL;
+    PyArrayObject *normal = basis ? as_array(on, NPY_DOUBLE, 1, "normal") : NULL;
+    PyArrayObject *v = NULL, *w = NULL;
+    if (!normal || !has_size(J, 0, 6, "world_jacobian") || !has_size(basis, 0, 3, "basis") ||
+        !has_size(basis, 1, 2, "basis") || !has_size(normal, 0, 3, "normal")) goto fail;
+    npy_intp n = PyArray_DIM(J, 1);
+    npy_intp vd[2] = {2, n}, wd[1] = {n};
+    v = new_array(2, vd, 0);
+    w = new_array(1, wd, 0);
+    if (!v || !w) goto fail;
+    const double *j6 = D(J), *bs = D(basis), *nm = D(normal);
+    double *vv = D(v), *ww = D(w);
+    for (npy_intp j = 0; j < n; j++) {
+        for (int row = 0; row < 2; row++) {
+            vv[row * n + j] = bs[0 * 2 + row] * j6[0 * n + j] + bs[1 * 2 + row] * j6[1 * n + j] +
+                              bs[2 * 2 + row] * j6[2 * n + j];
+        }
+        ww[j] = nm[0] * j6[3 * n + j] + nm[1] * j6[4 * n + j] + nm[2] * j6[5 * n + j];
+    }
+    release(J, basis, normal, NULL, NULL, NULL, NULL, NULL);
+    return Py_BuildValue("NN", v, w);
+fail:
+    release(J, basis, normal, v, w, NULL, NULL, NULL);
+    return NULL;
+}
+
+/* (v, w) checked: v (2, n), w (n,); n returned through `size`. */
+static int motion(PyObject *ov, PyObject *ow, PyArrayObject **v, PyArrayObject **w,
+                  npy_intp *size) {
+    *v = as_array(ov, NPY_DOUBLE, 2, "v");
+    *w = *v ? as_array(ow, NPY_DOUBLE, 1, "w") : NULL;
+    if (!*w) return 0;
+    *size = PyArray_DIM(*w, 0);
+    return has_size(*v, 0, 2, "v") && has_size(*v, 1, *size, "v");
+}
+
+static PyObject *revolute_midpoints(PyObject *self, PyObject *args) {
+    PyObject *ov, *ow, *ot;
+    if (!PyArg_ParseTuple(args, "OOO", &ov, &ow, &ot)) return NULL;
+    PyArrayObject *v = NULL, *w = NULL, *tip = NULL, *out = NULL;
+    npy_intp n;
+    if (!motion(ov, ow, &v, &w, &n)) goto fail;
+    tip = as_array(ot, NPY_DOUBLE, 1, "tip");
+    if (!tip || !has_size(tip, 0, 2, "tip")) goto fail;
+    npy_intp dims[2] = {n, 2};
+    out = new_array(2, dims, 0);
+    if (!out) goto fail;
+    const double *vv = D(v), *ww = D(w), *tp = D(tip);
+    double *o = D(out);
+    for (npy_intp j = 0; j < n; j++) {
+        double x0 = -ww[j] * vv[n + j], y0 = ww[j] * vv[j], x1, y1;
+        if (j + 1 < n) {
+            x1 = -ww[j + 1] * vv[n + j + 1];
+            y1 = ww[j + 1] * vv[j + 1];
+        } else {
+            x1 = tp[0];
+            y1 = tp[1];
+        }
+        o[2 * j] = 0.5 * (x0 + x1);
+        o[2 * j + 1] = 0.5 * (y0 + y1);
+    }
+    release(v, w, tip, NULL, NULL, NULL, NULL, NULL);
+    return (PyObject *)out;
+fail:
+    release(v, w, tip, out, NULL, NULL, NULL, NULL);
+    return NULL;
+}
+
+static PyObject *points_jacobians(PyObject *self, PyObject *args) {
+    PyObject *ov, *ow, *op, *oparents;
+    if (!PyArg_ParseTuple(args, "OOOO", &ov, &ow, &op, &oparents)) return NULL;
+    PyArrayObject *v = NULL, *w = NULL, *points = NULL, *parents = NULL, *out = NULL;
+    npy_intp n;
+    if (!motion(ov, ow, &v, &w, &n)) goto fail;
+    points = as_array(op, NPY_DOUBLE, 2, "points");
+    parents = points ? as_array(oparents, NPY_INT64, 1, "parents") : NULL;
+    if (!parents || !has_size(points, 1, 2, "points")) goto fail;
+    npy_intp count = PyArray_DIM(points, 0);
+    if (!has_size(parents, 0, count, "parents")) goto fail;
+    npy_intp dims[3] = {count, 2, n};
+    out = new_array(3, dims, 1);
+    if (!out) goto fail;
+    const double *vv = D(v), *ww = D(w), *pp = D(points);
+    const npy_int64 *par = I(parents);
+    double *o = D(out);
+    for (npy_intp i = 0; i < count; i++) {
+        double px = pp[2 * i], py = pp[2 * i + 1];
+        npy_intp top = par[i] < n ? (npy_intp)par[i] : n;
+        for (npy_intp j = 0; j < top; j++) {
+            o[(i * 2) * n + j] = vv[j] - py * ww[j];
+            o[(i * 2 + 1) * n + j] = vv[n + j] + px * ww[j];
+        }
+    }
+    release(v, w, points, parents, NULL, NULL, NULL, NULL);
+    return (PyObject *)out;
+fail:
+    release(v, w, points, parents, out, NULL, NULL, NULL);
+    return NULL;
+}
+
+static PyObject *point_jacobian(PyObject *self, PyObject *args) {
+    PyObject *ov, *ow, *op;
+    if (!PyArg_ParseTuple(args, "OOO", &ov, &ow, &op)) return NULL;
+    PyArrayObject *v = NULL, *w = NULL, *point = NULL, *out = NULL;
+    npy_intp n;
+    if (!motion(ov, ow, &v, &w, &n)) goto fail;
+    point = as_array(op, NPY_DOUBLE, 1, "point");
+    if (!point || !has_size(point, 0, 2, "point")) goto fail;
+    npy_intp dims[2] = {2, n};
+    out = new_array(2, dims, 0);
+    if (!out) goto fail;
+    const double *vv = D(v), *ww = D(w), *p = D(point);
+    double *o = D(out);
+    for (npy_intp j = 0; j < n; j++) {
+        o[j] = vv[j] - p[1] * ww[j];
+        o[n + j] = vv[n + j] + p[0] * ww[j];
+    }
+    release(v, w, point, NULL, NULL, NULL, NULL, NULL);
+    return (PyObject *)out;
+fail:
+    release(v, w, point, out, NULL, NULL, NULL, NULL);
+    return NULL;
+}
+
+/* ---- the thesis's obstacle potential (5.12), (5.15) ---------------------------------- */
+
+static PyObject *thesis_contours(PyObject *self, PyObject *args) {
+    PyObject *op, *orc, *orot, *oih, *ocols, *occ, *oir2, *occols;
+    Py_ssize_t obstacles;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOn", &op, &orc, &orot, &oih, &ocols, &occ, &oir2,
+                          &occols, &obstacles)) return NULL;
+    PyArrayObject *points = as_array(op, NPY_DOUBLE, 2, "points");
+    PyArrayObject *rc = points ? as_array(orc, NPY_DOUBLE, 2, "rectangle_centers") : NULL;
+    PyArrayObject *rot = rc ? as_array(orot, NPY_DOUBLE, 2, "rotations") : NULL;
+    PyArrayObject *ih = rot ? as_array(oih, NPY_DOUBLE, 2, "inverse_half") : NULL;
+    PyArrayObject *rcols = ih ? as_array(ocols, NPY_INT64, 1, "rectangle_columns") : NULL;
+    PyArrayObject *cc = rcols ? as_array(occ, NPY_DOUBLE, 2, "circle_centers") : NULL;
+    PyArrayObject *ir2 = cc ? as_array(oir2, NPY_DOUBLE, 1, "inverse_r2") : NULL;
+    PyArrayObject *ccols = ir2 ? as_array(occols, NPY_INT64, 1, "circle_columns") : NULL;
+    PyArrayObject *value = NULL, *gradient = NULL;
+    if (!ccols) goto fail;
+    npy_intp count = PyArray_DIM(points, 0), R = PyArray_DIM(rcols, 0), C = PyArray_DIM(ccols, 0);
+    if (!has_size(points, 1, 2, "points") || !has_size(rc, 0, R, "rectangle_centers") ||
+        !has_size(rc, 1, 2, "rectangle_centers") || !has_size(rot, 0, R, "rotations") ||
+        !has_size(rot, 1, 4, "rotations") || !has_size(ih, 0, R, "inverse_half") ||
+        !has_size(ih, 1, 2, "inverse_half") || !has_size(cc, 0, C, "circle_centers") ||
+        !has_size(cc, 1, 2, "circle_centers") || !has_size(ir2, 0, C, "inverse_r2")) goto fail;
+    for (npy_intp r = 0; r < R; r++) {
+        if (I(rcols)[r] < 0 || I(rcols)[r] >= obstacles) goto columns;
+    }
+    for (npy_intp c = 0; c < C; c++) {
+        if (I(ccols)[c] < 0 || I(ccols)[c] >= obstacles) goto columns;
+    }
+    npy_intp vd[2] = {count, obstacles}, gd[3] = {count, obstacles, 2};
+    value = new_array(2, vd, 1);
+    gradient = new_array(3, gd, 1);
+    if (!value || !gradient) goto fail;
+    const double *p = D(points), *centers = D(rc), *rr = D(rot), *half = D(ih);
+    const double *circles = D(cc), *inverse_r2 = D(ir2);
+    double *val = D(value), *grad = D(gradient);
+    for (npy_intp i = 0; i < count; i++) {
+        for (npy_intp r = 0; r < R; r++) {
+            npy_intp col = (npy_intp)I(rcols)[r];
+            double x = p[2 * i] - centers[2 * r], y = p[2 * i + 1] - centers[2 * r + 1];
+            double r00 = rr[4 * r], r01 = rr[4 * r + 1], r10 = rr[4 * r + 2], r11 = rr[4 * r + 3];
+            double hx = half[2 * r], hy = half[2 * r + 1];
+            double sx = (x * r00 + y * r10) * hx, sy = (x * r01 + y * r11) * hy;
+            double sx2 = sx * sx, sy2 = sy * sy, sx4 = sx2 * sx2, sy4 = sy2 * sy2;
+            val[i * obstacles + col] = sx4 * sx4 + sy4 * sy4;
+            double lx = 8.0 * sx4 * sx2 * sx * hx, ly = 8.0 * sy4 * sy2 * sy * hy;
+            grad[(i * obstacles + col) * 2] = r00 * lx + r01 * ly;
+            grad[(i * obstacles + col) * 2 + 1] = r10 * lx + r11 * ly;
+        }
+        for (npy_intp c = 0; c < C; c++) {
+            npy_intp col = (npy_intp)I(ccols)[c];
+            double ox = p[2 * i] - circles[2 * c], oy = p[2 * i + 1] - circles[2 * c + 1];
+            double rho2 = (ox * ox + oy * oy) * inverse_r2[c], rho4 = rho2 * rho2;
+            val[i * obstacles + col] = rho4 * rho4;
+            double scale = 8.0 * rho4 * rho2 * inverse_r2[c];
+            grad[(i * obstacles + col) * 2] = scale * ox;
+            grad[(i * obstacles + col) * 2 + 1] = scale * oy;
+        }
+    }
+    release(points, rc, rot, ih, rcols, cc, ir2, ccols);
+    return Py_BuildValue("NN", value, gradient);
+columns:
+    PyErr_SetString(PyExc_ValueError, "an obstacle column is outside [0, obstacles)");
+fail:
+    release(points, rc, rot, ih, rcols, cc, ir2, ccols);
+    release(value, gradient, NULL, NULL, NULL, NULL, NULL, NULL);
+    return NULL;
+}
+
+static PyObject *thesis_gradient(PyObject *self, PyObject *args) {
+    PyObject *ovals, *ograds, *ov, *ow, *op, *oparents;
+    double gain;
+    if (!PyArg_ParseTuple(args, "OOdOOOO", &ovals, &ograds, &gain, &ov, &ow, &op, &oparents))
+        return NULL;
+    PyArrayObject *v = NULL, *w = NULL, *values = NULL, *grads = NULL, *points = NULL,
+                  *parents = NULL, *out = NULL;
+    npy_intp n;
+    if (!motion(ov, ow, &v, &w, &n)) goto fail;
+    values = as_array(ovals, NPY_DOUBLE, 2, "values");
+    grads = values ? as_array(ograds, NPY_DOUBLE, 3, "gradients") : NULL;
+    points = grads ? as_array(op, NPY_DOUBLE, 2, "points") : NULL;
+    parents = points ? as_array(oparents, NPY_INT64, 1, "parents") : NULL;
+    if (!parents) goto fail;
+    npy_intp count = PyArray_DIM(values, 0), O = PyArray_DIM(values, 1);
+    if (!has_size(grads, 0, count, "gradients") || !has_size(grads, 1, O, "gradients") ||
+        !has_size(grads, 2, 2, "gradients") || !has_size(points, 0, count, "points") ||
+        !has_size(points, 1, 2, "points") || !has_size(parents, 0, count, "parents")) goto fail;
+    npy_intp dims[1] = {n};
+    out = new_array(1, dims, 1);
+    if (!out) goto fail;
+    const double *val = D(values), *g = D(grads), *vv = D(v), *ww = D(w), *p = D(points);
+    const npy_int64 *par = I(parents);
+    double *o = D(out);
+    for (npy_intp i = 0; i < count; i++) {
+        double fx = 0.0, fy = 0.0;
+        for (npy_intp k = 0; k < O; k++) {
+            double gap = val[i * O + k] - 1.0, weight = gain / (gap * gap);
+            fx += weight * g[(i * O + k) * 2];
+            fy += weight * g[(i * O + k) * 2 + 1];
+        }
+        double px = p[2 * i], py = p[2 * i + 1];
+        npy_intp top = par[i] < n ? (npy_intp)par[i] : n;
+        for (npy_intp j = 0; j < top; j++) {
+            o[j] -= fx * (vv[j] - py * ww[j]) + fy * (vv[n + j] + px * ww[j]);
+        }
+    }
+    release(v, w, values, grads, points, parents, NULL, NULL);
+    return (PyObject *)out;
+fail:
+    release(v, w, values, grads, points, parents, out, NULL);
+    return NULL;
+}
+
+/* ---- distances: gradients and checks --------------------------------------------------- */
+
+static PyObject *distance_gradients(PyObject *self, PyObject *args) {
+    PyObject *op, *on, *oj, *orows, *olinks, *omoves;
+    if (!PyArg_ParseTuple(args, "OOOOOO", &op, &on, &oj, &orows, &olinks, &omoves)) return NULL;
+    PyArrayObject *points = as_array(op, NPY_DOUBLE, 2, "points");
+    PyArrayObject *normals = points ? as_array(on, NPY_DOUBLE, 2, "normals") : NULL;
+    PyArrayObject *J = normals ? as_array(oj, NPY_DOUBLE, 2, "world_jacobian") : NULL;
+    PyArrayObject *rows = J ? as_array(orows, NPY_INT64, 1, "rows") : NULL;
+    PyArrayObject *links = rows ? as_array(olinks, NPY_INT64, 1, "links") : NULL;
+    PyArrayObject *moves = links ? as_array(omoves, NPY_BOOL, 2, "moves") : NULL;
+    PyArrayObject *out = NULL;
+    if (!moves) goto fail;
+    npy_intp pairs = PyArray_DIM(points, 0), count = PyArray_DIM(rows, 0);
+    npy_intp n = PyArray_DIM(J, 1), L = PyArray_DIM(moves, 0);
+    if (!has_size(points, 1, 3, "points") || !has_size(normals, 0, pairs, "normals") ||
+        !has_size(normals, 1, 3, "normals") || !has_size(J, 0, 6, "world_jacobian") ||
+        !has_size(links, 0, count, "links") || !has_size(moves, 1, n, "moves")) goto fail;
+    for (npy_intp r = 0; r < count; r++) {
+        if (I(rows)[r] < 0 || I(rows)[r] >= pairs || I(links)[r] < 0 || I(links)[r] >= L) {
+            PyErr_SetString(PyExc_ValueError, "a row or link index is out of range");
+            goto fail;
+        }
+    }
+    npy_intp dims[2] = {count, n};
+    out = new_array(2, dims, 1);
+    if (!out) goto fail;
+    const double *p = D(points), *nm = D(normals), *j6 = D(J);
+    const npy_bool *mv = B(moves);
+    double *o = D(out);
+    for (npy_intp r = 0; r < count; r++) {
+        npy_intp k = (npy_intp)I(rows)[r], link = (npy_intp)I(links)[r];
+        double px = p[3 * k], py = p[3 * k + 1], pz = p[3 * k + 2];
+        double nx = nm[3 * k], ny = nm[3 * k + 1], nz = nm[3 * k + 2];
+        double mx = py * nz - pz * ny, my = pz * nx - px * nz, mz = px * ny - py * nx;
+        for (npy_intp j = 0; j < n; j++) {
+            if (mv[link * n + j]) {
+                o[r * n + j] = -(nx * j6[j] + ny * j6[n + j] + nz * j6[2 * n + j] +
+                                 mx * j6[3 * n + j] + my * j6[4 * n + j] + mz * j6[5 * n + j]);
+            }
+        }
+    }
+    release(points, normals, J, rows, links, moves, NULL, NULL);
+    return (PyObject *)out;
+fail:
+    release(points, normals, J, rows, links, moves, out, NULL);
+    return NULL;
+}
+
+static PyObject *pair_checks(PyObject *self, PyObject *args) {
+    PyObject *od, *on, *opn;
+    double implausible;
+    if (!PyArg_ParseTuple(args, "OOOd", &od, &on, &opn, &implausible)) return NULL;
+    PyArrayObject *distance = as_array(od, NPY_DOUBLE, 1, "distance");
+    PyArrayObject *normals = distance ? as_array(on, NPY_DOUBLE, 2, "normals") : NULL;
+    PyArrayObject *plane = normals ? as_array(opn, NPY_DOUBLE, 1, "plane_normal") : NULL;
+    if (!plane || !has_size(normals, 1, 3, "normals") || !has_size(plane, 0, 3, "plane_normal")) {
+        release(distance, normals, plane, NULL, NULL, NULL, NULL, NULL);
+        return NULL;
+    }
+    const double *d = D(distance), *nm = D(normals), *pn = D(plane);
+    int plausible = 1;
+    for (npy_intp k = 0; k < PyArray_DIM(distance, 0); k++) {
+        if (!(isfinite(d[k]) && fabs(d[k]) < implausible)) plausible = 0;
+    }
+    npy_intp worst = -1;
+    double largest = 0.0;
+    for (npy_intp k = 0; k < PyArray_DIM(normals, 0); k++) {
+        double nx = nm[3 * k], ny = nm[3 * k + 1], nz = nm[3 * k + 2];
+        if (!(fabs(sqrt(nx * nx + ny * ny + nz * nz) - 1.0) < 1e-6)) plausible = 0;
+        double out = fabs(nx * pn[0] + ny * pn[1] + nz * pn[2]);
+        if (worst < 0 || out > largest) {
+            largest = out;
+            worst = k;
+        }
+    }
+    release(distance, normals, plane, NULL, NULL, NULL, NULL, NULL);
+    return Py_BuildValue("Ond", plausible ? Py_True : Py_False, (Py_ssize_t)worst, largest);
+}
+
+/* ---- the two-level exact priority solve (4.17), (4.18) -------------------------------- */
+
+static PyObject *two_level_exact(PyObject *self, PyObject *args) {
+    PyObject *oj, *ob1, *ob2;
+    double rcond, epsilon, max_damping, condition;
+    if (!PyArg_ParseTuple(args, "OOOdddd", &oj, &ob1, &ob2, &rcond, &epsilon, &max_damping,
+                          &condition)) return NULL;
+    PyArrayObject *Ja = as_array(oj, NPY_DOUBLE, 2, "J");
+    PyArrayObject *b1a = Ja ? as_array(ob1, NPY_DOUBLE, 1, "b1") : NULL;
+    PyArrayObject *b2a = b1a ? as_array(ob2, NPY_DOUBLE, 1, "b2") : NULL;
+    PyArrayObject *xa = NULL, *inva = NULL, *pa = NULL;
+    if (!b2a || !has_size(Ja, 0, 2, "J") || !has_size(b1a, 0, 2, "b1")) goto fail;
+    npy_intp n = PyArray_DIM(Ja, 1);
+    if (!has_size(b2a, 0, n, "b2")) goto fail;
+    npy_intp xd[1] = {n}, id[2] = {n, 2}, pd[2] = {n, n};
+    xa = new_array(1, xd, 1);
+    inva = new_array(2, id, 1);
+    pa = new_array(2, pd, 1);
+    if (!xa || !inva || !pa) goto fail;
+    const double *J = D(Ja), *b1 = D(b1a), *b2 = D(b2a);
+    double *x = D(xa), *inverse = D(inva), *projector = D(pa);
+    int status = SOLVED;
+    double s1 = 0.0, s2 = 0.0;
+    long rank = 0;
+    double total = b1[0] + b1[1];
+    for (npy_intp j = 0; j < n; j++) total += J[j] + J[n + j] + b2[j];
+    if (!isfinite(total)) {
+        status = NOT_FINITE;
+        goto done;
+    }
+    double a = 0.0, b = 0.0, c = 0.0;
+    for (npy_intp j = 0; j < n; j++) {
+        a += J[j] * J[j];
+        b += J[j] * J[n + j];
+        c += J[n + j] * J[n + j];
+    }
+    double half_trace = 0.5 * (a + c), spread = hypot(0.5 * (a - c), b);
+    double largest = half_trace + spread;
+    if (n < 2 || !(isfinite(largest) && largest > 0.0)) {
+        status = NOT_CLOSED_FORM;
+        goto done;
+    }
+    double smallest = (a * c - b * b) / largest;
+    if (!(smallest > largest / (condition * condition))) {
+        status = NOT_CLOSED_FORM;
+        goto done;
+    }
+    s1 = sqrt(largest);
+    s2 = sqrt(smallest);
+    if (!(s2 > rcond * s1)) {
+        status = NOT_CLOSED_FORM;
+        goto done;
+    }
+    if (epsilon >= 0.0 && s2 < epsilon) {
+        double ratio = s2 / epsilon, lam2 = (1.0 - ratio * ratio) * max_damping * max_damping;
+        if (lam2 > 0.0) {
+            status = DAMPED;
+            goto done;
+        }
+    }
+    double det = a * c - b * b, g00 = c / det, g01 = -b / det, g11 = a / det;
+    for (npy_intp j = 0; j < n; j++) {
+        inverse[2 * j] = J[j] * g00 + J[n + j] * g01;
+        inverse[2 * j + 1] = J[j] * g01 + J[n + j] * g11;
+    }
+    double largest_entry = 0.0, trace = 0.0;
+    for (npy_intp i = 0; i < n; i++) {
+        for (npy_intp j = 0; j < n; j++) {
+            double value = (i == j ? 1.0 : 0.0) - (inverse[2 * i] * J[j] + inverse[2 * i + 1] * J[n + j]);
+            projector[i * n + j] = value;
+            if (fabs(value) > largest_entry) largest_entry = fabs(value);
+        }
+        trace += projector[i * n + i];
+    }
+    if (largest_entry < 1e-10) { /* no null space left: what remains is round-off */
+        for (npy_intp k = 0; k < n * n; k++) projector[k] = 0.0;
+        trace = 0.0;
+    }
+    double *x1 = PyMem_Malloc((size_t)n * sizeof(double));
+    if (x1 == NULL) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    for (npy_intp j = 0; j < n; j++) x1[j] = inverse[2 * j] * b1[0] + inverse[2 * j + 1] * b1[1];
+    double finite = 0.0;
+    for (npy_intp i = 0; i < n; i++) {
+        double step = 0.0;
+        for (npy_intp j = 0; j < n; j++) step += projector[i * n + j] * (b2[j] - x1[j]);
+        x[i] = x1[i] + step;
+        finite += x[i];
+    }
+    PyMem_Free(x1);
+    if (!isfinite(finite)) {
+        status = NOT_FINITE;
+        goto done;
+    }
+    rank = lround(trace);
+done:
+    release(Ja, b1a, b2a, NULL, NULL, NULL, NULL, NULL);
+    return Py_BuildValue("iNNddNl", status, xa, inva, s1, s2, pa, rank);
+fail:
+    release(Ja, b1a, b2a, xa, inva, pa, NULL, NULL);
+    return NULL;
+}
+
+/* ---- Yoshikawa's manipulability (5.16) and the joint-limit barrier (5.13) -------------- */
+
+static PyObject *revolute_manipulability(PyObject *self, PyObject *args) {
+    PyObject *oj, *ov, *ow, *ot;
+    if (!PyArg_ParseTuple(args, "OOOO", &oj, &ov, &ow, &ot)) return NULL;
+    PyArrayObject *v = NULL, *w = NULL, *Ja = NULL, *tip = NULL, *out = NULL, *own = NULL;
+    npy_intp n;
+    if (!motion(ov, ow, &v, &w, &n)) goto fail;
+    Ja = as_array(oj, NPY_DOUBLE, 2, "J");
+    tip = Ja ? as_array(ot, NPY_DOUBLE, 1, "tip") : NULL;
+    if (!tip || !has_size(Ja, 0, 2, "J") || !has_size(Ja, 1, n, "J") ||
+        !has_size(tip, 0, 2, "tip")) goto fail;
+    npy_intp dims[1] = {n};
+    out = new_array(1, dims, 1);
+    own = new_array(1, dims, 1);
+    if (!out || !own) goto fail;
+    const double *J = D(Ja), *vv = D(v), *ww = D(w), *tp = D(tip);
+    double *g = D(out), *mine = D(own);
+    int found = 0;
+    double value = 0.0;
+    if (n >= 2) {
+        double a = 0.0, b = 0.0, c = 0.0, det = 0.0;
+        for (npy_intp j = 0; j < n; j++) {
+            a += J[j] * J[j];
+            b += J[j] * J[n + j];
+            c += J[n + j] * J[n + j];
+        }
+        for (npy_intp i = 0; i < n; i++) {
+            for (npy_intp j = i + 1; j < n; j++) {
+                double minor = J[i] * J[n + j] - J[j] * J[n + i];
+                det += minor * minor;
+            }
+        }
+        if (det > 1e-12 * (a + c) * (a + c)) {
+            found = 1;
+            value = sqrt(det);
+            double below_x = 0.0, below_y = 0.0, above = 0.0;
+            for (npy_intp j = 0; j < n; j++) {
+                double sense = ww[j] > 0.0 ? 1.0 : (ww[j] < 0.0 ? -1.0 : 0.0);
+                double wx = (c * J[j] - b * J[n + j]) / value;
+                double wy = (-b * J[j] + a * J[n + j]) / value;
+                double ax = sense * wx, ay = sense * wy;
+                double arm_x = tp[0] + ww[j] * vv[n + j], arm_y = tp[1] - ww[j] * vv[j];
+                mine[j] = ax * arm_x + ay * arm_y;
+                below_x += ax;
+                below_y += ay;
+                g[j] = below_x * arm_x + below_y * arm_y;
+            }
+            for (npy_intp j = n - 1; j >= 0; j--) {
+                double sense = ww[j] > 0.0 ? 1.0 : (ww[j] < 0.0 ? -1.0 : 0.0);
+                g[j] = -sense * (g[j] + above);
+                above += mine[j];
+            }
+        }
+    }
+    release(v, w, Ja, tip, own, NULL, NULL, NULL);
+    return Py_BuildValue("OdN", found ? Py_True : Py_False, value, out);
+fail:
+    release(v, w, Ja, tip, out, own, NULL, NULL);
+    return NULL;
+}
+
+static PyObject *joint_limit_gradient(PyObject *self, PyObject *args) {
+    PyObject *oq, *om;
+    double gain;
+    if (!PyArg_ParseTuple(args, "OOd", &oq, &om, &gain)) return NULL;
+    PyArrayObject *q = as_array(oq, NPY_DOUBLE, 1, "q");
+    PyArrayObject *qmax = q ? as_array(om, NPY_DOUBLE, 1, "q_max") : NULL;
+    PyArrayObject *out = NULL;
+    if (!qmax || !has_size(qmax, 0, PyArray_DIM(q, 0), "q_max")) goto fail;
+    npy_intp n = PyArray_DIM(q, 0), dims[1] = {n};
+    out = new_array(1, dims, 1);
+    if (!out) goto fail;
+    const double *qq = D(q), *m = D(qmax);
+    double *g = D(out);
+    int inside = 1;
+    for (npy_intp i = 0; i < n; i++) {
+        if (!(fabs(qq[i]) < m[i])) {
+            inside = 0;
+            break;
+        }
+        if (isfinite(m[i])) {
+            double gap = m[i] * m[i] - qq[i] * qq[i];
+            g[i] = 2.0 * gain * qq[i] / (gap * gap);
+        }
+    }
+    release(q, qmax, NULL, NULL, NULL, NULL, NULL, NULL);
+    return Py_BuildValue("ON", inside ? Py_True : Py_False, out);
+fail:
+    release(q, qmax, out, NULL, NULL, NULL, NULL, NULL);
+    return NULL;
+}
+
+/* ---- the module ----------------------------------------------------------------------- */
+
+static PyMethodDef methods[] = {
+    {"plane_motion", plane_motion, METH_VARARGS, "(v, w) of the world joint Jacobian."},
+    {"revolute_midpoints", revolute_midpoints, METH_VARARGS, "Midpoints from joint origins."},
+    {"points_jacobians", points_jacobians, METH_VARARGS, "(P, 2, n) plane point Jacobians."},
+    {"point_jacobian", point_jacobian, METH_VARARGS, "(2, n) Jacobian of the tip."},
+    {"thesis_contours", thesis_contours, METH_VARARGS, "C_o and its gradient (5.15)."},
+    {"thesis_gradient", thesis_gradient, METH_VARARGS, "dP_o/dtheta (5.12)."},
+    {"distance_gradients", distance_gradients, METH_VARARGS, "dd/dq of coal pairs."},
+    {"pair_checks", pair_checks, METH_VARARGS, "Plausibility of coal's answers."},
+    {"two_level_exact", two_level_exact, METH_VARARGS, "The two-level exact solve."},
+    {"revolute_manipulability", revolute_manipulability, METH_VARARGS, "w and dw/dq."},
+    {"joint_limit_gradient", joint_limit_gradient, METH_VARARGS, "dP_J/dtheta (5.13)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_step_kernels",
+    "The compiled kernels of the control step (see toolkit.compiled.step_kernels).", -1, methods,
+};
+
+PyMODINIT_FUNC PyInit__step_kernels(void) {
+    import_array();
+    PyObject *m = PyModule_Create(&module);
+    if (m == NULL) return NULL;
+    if (PyModule_AddIntConstant(m, "SOLVED", SOLVED) < 0 ||
+        PyModule_AddIntConstant(m, "NOT_CLOSED_FORM", NOT_CLOSED_FORM) < 0 ||
+        PyModule_AddIntConstant(m, "NOT_FINITE", NOT_FINITE) < 0 ||
+        PyModule_AddIntConstant(m, "DAMPED", DAMPED) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}
