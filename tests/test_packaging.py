@@ -147,6 +147,16 @@ def test_installed_wheel_lists_and_runs_outside_the_checkout(wheel: Path, tmp_pa
     assert where.returncode == 0, where.stderr
     assert Path(where.stdout.strip()).is_relative_to(new_site)  # the wheel, not the checkout
 
+    # the control step's C kernels are in the wheel, and the installed package uses them
+    kernels = call(
+        str(python),
+        "-c",
+        "from toolkit import compiled; print(compiled.kernels().__file__)",
+    )
+    assert kernels.returncode == 0, kernels.stderr
+    assert Path(kernels.stdout.strip()).is_relative_to(new_site)
+    assert Path(kernels.stdout.strip()).suffix == ".so"
+
     listed = call(str(python), "-m", "toolkit", "list")
     assert listed.returncode == 0, listed.stderr
     # the 18 figures of the thesis and the 20 hyper-redundant scenarios (data/hyper/)
