@@ -543,7 +543,6 @@ class CollisionScene:
             q: The configuration (used only for the array sizes).
         """
         model = self.model.model
-        plane = self.model.plane
         n_links, n_obstacles, n = len(self.capsules), len(self.obstacles), q.size
         pairs = n_links * n_obstacles
         if not n_obstacles:
@@ -583,24 +582,45 @@ class CollisionScene:
             far[near] = False
         # coal's witness points satisfy p₂ = p₁ + d n (for overlapping pairs too).
         flat_p2 = flat_p1 + flat_distance[:, None] * flat_normal
-        plausible = (
-            np.isfinite(flat_distance)
-            & (np.abs(flat_distance) < _IMPLAUSIBLE)
-            & (np.abs(np.sqrt(np.einsum("pk,pk->p", flat_normal, flat_normal)) - 1.0) < 1e-6)
-        )
-        for pair in () if plausible.all() else np.flatnonzero(~plausible):
-            retried = self._retry(int(pair))
-            flat_distance[pair] = retried.min_distance
-            flat_normal[pair] = retried.normal
-            flat_p1[pair] = retried.getNearestPoint1()
-            flat_p2[pair] = retried.getNearestPoint2()
         distance = flat_distance.reshape(n_links, n_obstacles)
-        self._require_in_plane(flat_normal, distance)
+        kernels = compiled.kernels()
+        checked = False
+        if kernels is not None:
+            plausible_all, _, largest = kernels.pair_checks(
+                flat_distance, flat_normal, self.model.plane.normal, _IMPLAUSIBLE
+            )
+            checked = plausible_all and largest <= _IN_PLANE
+        if not checked:
+            plausible = (
+                np.isfinite(flat_distance)
+                & (np.abs(flat_distance) < _IMPLAUSIBLE)
+                & (np.abs(np.sqrt(np.einsum("pk,pk->p", flat_normal, flat_normal)) - 1.0) < 1e-6)
+            )
+            for pair in () if plausible.all() else np.flatnonzero(~plausible):
+                retried = self._retry(int(pair))
+                flat_distance[pair] = retried.min_distance
+                flat_normal[pair] = retried.normal
+                flat_p1[pair] = retried.getNearestPoint1()
+                flat_p2[pair] = retried.getNearestPoint2()
+            self._require_in_plane(flat_normal, distance)
         # ∂d/∂q = −nᵀ J_{p₁} with J_{p₁}[:, j] = v_j + ω_j × p₁ from the world joint
         # Jacobian (v_j, ω_j) of the joints before the link: −n·v_j − (p₁ × n)·ω_j.
         # (2-D products throughout: a stacked matmul would call BLAS once per link.)
         J = np.asarray(model_data.J).reshape(6, -1)
         rows = np.arange(pairs) if far is None else np.flatnonzero(~far)
+        if kernels is not None:
+            computed = kernels.distance_gradients(
+                flat_p1, flat_normal, J, rows, self._pair_links[rows], self._moves
+            )
+            flat_gradient = np.zeros((pairs, n))
+            flat_gradient[rows] = computed
+            return self._distances(
+                distance,
+                flat_p1,
+                flat_p2,
+                flat_normal,
+                flat_gradient.reshape(n_links, n_obstacles, n),
+            )
         p1, normal = flat_p1[rows], flat_normal[rows]
         moment = np.empty((len(p1), 3))  # p₁ × n, component by component (as kinematics' cross)
         p1x, p1y, p1z = p1.T
@@ -617,15 +637,24 @@ class CollisionScene:
             gradient = np.zeros((pairs, n))
             gradient[rows] = computed
             gradient = gradient.reshape(n_links, n_obstacles, n)
-        shape = (n_links, n_obstacles, 2)
-        link_points = (flat_p1 @ plane.basis).reshape(shape)
-        obstacle_points = (flat_p2 @ plane.basis).reshape(shape)
-        normals = (flat_normal @ plane.basis).reshape(shape)
+        return self._distances(distance, flat_p1, flat_p2, flat_normal, gradient)
+
+    def _distances(
+        self,
+        distance: np.ndarray,
+        flat_p1: np.ndarray,
+        flat_p2: np.ndarray,
+        flat_normal: np.ndarray,
+        gradient: np.ndarray,
+    ) -> LinkObstacleDistances:
+        """The record of :meth:`compute` from its flat world arrays (pairs × 3)."""
+        basis = self.model.plane.basis
+        shape = (*distance.shape, 2)
         return LinkObstacleDistances(
             distance=distance,
-            link_points=link_points,
-            obstacle_points=obstacle_points,
-            normals=normals,
+            link_points=(flat_p1 @ basis).reshape(shape),
+            obstacle_points=(flat_p2 @ basis).reshape(shape),
+            normals=(flat_normal @ basis).reshape(shape),
             gradient=gradient,
             link_names=self._link_names,
             obstacle_names=self._obstacle_names,
