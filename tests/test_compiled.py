@@ -113,6 +113,9 @@ def test_kinematics_and_potentials_equal_the_reference_on_random_and_third_party
                 lambda a=q, b=qd, k=key: (state.update(a, b), getattr(state, k))[1]
             )
             _close(fast, reference, f"{label} {key}")
+        fast, reference = _both(lambda a=q, b=qd: (state.update(a, b), state.distances)[1])
+        for field in ("distance", "link_points", "obstacle_points", "normals", "gradient"):
+            _close(getattr(fast, field), getattr(reference, field), f"{label} distances.{field}")
         for name, potential in (("thesis", thesis), ("clearance", clearance)):
             try:
                 fast, reference = _both(
