@@ -45,6 +45,8 @@ from scipy.linalg.lapack import dgesdd as _dgesdd
 
 from toolkit.errors import InputError
 from toolkit.linalg import identity
+from toolkit.solver.daqp_hierarchy import DaqpHierarchy
+from toolkit.solver.hqp_kkt import LevelRows, prove
 from toolkit.solver.qp_backends import (
     QPBackend,
     QPBackendError,
@@ -277,11 +279,15 @@ class HQPSolution:
         x: The joint velocities or accelerations.
         levels: The levels solved, highest priority first.
         qp_solves: How many QPs the backend solved (0 when no inequality bound any level).
+        proven: Whether x was proven the exact lexicographic optimum by the KKT conditions of
+            every level (:mod:`toolkit.solver.hqp_kkt`); False where no QP was needed (the
+            least-squares steps are exact) or where the proof failed.
     """
 
     x: np.ndarray
     levels: tuple[HQPLevel, ...]
     qp_solves: int = field(default=0)
+    proven: bool = field(default=False)
 
     @cached_property
     def slacks(self) -> tuple[LevelSlack, ...]:
@@ -324,6 +330,16 @@ class HierarchicalQP:
         regularization: Weight of ½‖z‖² on the directions a level's cost does not see,
             relative to the level's largest squared singular value (dimensionless).
         tolerance: Feasibility tolerance of inequality rows, relative to max(1, |h|).
+        polish: After level QPs, solve the equality hierarchy their active rows make
+            exactly and keep it where it is proven optimal (:mod:`toolkit.solver.hqp_kkt`):
+            the level QPs meet the rows above to ``tolerance`` and their regularisation
+            moves a slack by up to ~10⁻³ on ill-conditioned levels; the polished x is exact
+            to rounding.
+        guess: ``"daqp"``: first take the active rows of DAQP's hierarchical mode
+            (:class:`~toolkit.solver.daqp_hierarchy.DaqpHierarchy`, one call), polished
+            and proven as above; where the proof fails (DAQP's answer is lexicographic only
+            up to its soft weight, and about a third of its active sets on random stacks are
+            not the optimum's), the level QPs solve the stack. None: the level QPs only.
     """
 
     def __init__(
@@ -332,6 +348,8 @@ class HierarchicalQP:
         rcond: float = 1e-10,
         regularization: float = 1e-9,
         tolerance: float = 1e-9,
+        polish: bool = True,
+        guess: str | None = None,
     ) -> None:
         for what, value in (
             ("rcond", rcond),
@@ -344,6 +362,10 @@ class HierarchicalQP:
         self.rcond = float(rcond)
         self.regularization = float(regularization)
         self.tolerance = float(tolerance)
+        self.polish = bool(polish)
+        if guess not in (None, "daqp"):
+            raise InputError(f"guess must be None or 'daqp', got {guess!r}")
+        self.guess: DaqpHierarchy | None = DaqpHierarchy() if guess == "daqp" else None
 
     def solve(self, levels: Sequence[HQPLevel], n: int) -> HQPSolution:
         """Solve ``levels`` (highest priority first) for x ∈ Rⁿ.
@@ -363,6 +385,16 @@ class HierarchicalQP:
             if level.n != n:
                 raise InputError(f"level '{level.name}' has {level.n} columns, expected {n}")
         rows = [level.inequality_rows() for level in levels]
+        if self.guess is not None:
+            kkt_rows = [
+                LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)
+            ]
+            try:
+                exact = prove(_kkt_rows(levels, rows), self.guess.solve_x(levels, n), self.rcond)
+            except QPError:
+                exact = None
+            if exact is not None:
+                return HQPSolution(exact, tuple(levels), 0, True)
         G_all, h_all = _stack(rows, n)
         room = self.tolerance * np.maximum(1.0, np.abs(h_all))
         #: Row limits: the held ones (levels above) and, for the level at hand, h + room.
@@ -390,6 +422,13 @@ class HierarchicalQP:
         if Z is None or Z.shape[1] > 0:
             x, solved = self._smallest(x, Z, G_all, limit)
             solves += solved
+        if solves and self.polish:
+            kkt_rows = [
+                LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)
+            ]
+            exact = prove(kkt_rows, x, self.rcond)
+            if exact is not None:
+                return HQPSolution(exact, tuple(levels), solves, True)
         return HQPSolution(x, tuple(levels), solves)
 
     # --- one level -----------------------------------------------------------------
@@ -498,6 +537,13 @@ class HierarchicalQP:
         r = basis.shape[1]
         problem = QuadraticProgram(np.eye(r), basis.T @ x, G @ basis, limit - G @ x)
         return x + basis @ self._solve_qp(problem, "smallest x"), 1
+
+
+def _kkt_rows(
+    levels: Sequence[HQPLevel], rows: list[tuple[np.ndarray, np.ndarray]]
+) -> list[LevelRows]:
+    """Each level's equality rows and its inequality rows (bounds included), for the proof."""
+    return [LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)]
 
 
 def _stack(rows: list[tuple[np.ndarray, np.ndarray]], n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,117 @@
+r"""DAQP's own hierarchical mode on a stack of :class:`~toolkit.solver.hqp.HQPLevel` s.
+
+DAQP (≥ 0.8) solves a hierarchy in one call, ``daqp.solve(None, None, A, bupper, blower,
+sense, break_points=...)``: the rows of A are split into priority levels at the break points;
+level by level, its rows are made *soft* (allowed a slack w), the least-distance problem
+min ½‖x‖² + ½ρ⁻¹‖w‖² is solved with the levels above hard, and the slacks found are fixed
+into the bounds of those rows before the next level. Equality rows are
+rows with blower = bupper; inequality rows have blower = −10³⁰.
+
+**Semantics: not exactly lexicographic.** A level's slack is weighed against ½‖x‖² with the
+soft-constraint weight 1/ρ (``rho_soft``, DAQP's default 10⁻⁶), so each level's slack is
+larger than its lexicographic optimum by O(ρ) and the levels below may gain from it; and on
+the random 7-DOF stacks of :mod:`toolkit.bench.hqp_stacks` about a third of its answers have
+a tip slack well above the optimum (0.2 larger on 5.1, for example), whatever ρ (10⁻⁶ to
+10⁻⁹; smaller ones make DAQP stop early). The tight rows of its answer are a good first
+guess of the exact active set: :class:`~toolkit.solver.hqp.HierarchicalQP` with
+``guess="daqp"`` takes them, solves the equality hierarchy they make exactly, and keeps the
+result only if it is proven optimal (:mod:`toolkit.solver.hqp_kkt`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from toolkit.errors import InputError
+from toolkit.solver.qp_backends import QPError, QuadraticProgram
+
+#: DAQP's "minus infinity" for a one-sided row.
+_NO_LOWER = -1e30
+
+
+def _daqp() -> Any:
+    try:
+        return importlib.import_module("daqp")
+    except ImportError:
+        raise InputError(
+            "DAQP's hierarchical mode needs the Python package 'daqp' (>= 0.8), which is not "
+            "installed (pip install daqp)"
+        ) from None
+
+
+class DaqpHierarchy:
+    """A stack of levels solved by one call of DAQP's hierarchical mode (module doc).
+
+    Args:
+        rho_soft: DAQP's soft-constraint weight ρ (the slack costs ½ρ⁻¹‖w‖²).
+        iter_limit: DAQP's limit on its active-set iterations over all levels.
+    """
+
+    name = "daqp-hierarchical"
+
+    def __init__(self, rho_soft: float = 1e-6, iter_limit: int = 1000) -> None:
+        self._solve = _daqp().solve
+        self.rho_soft = float(rho_soft)
+        self.iter_limit = int(iter_limit)
+
+    @staticmethod
+    def arrays(
+        levels: Sequence[Any], n: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A, bupper, blower, sense and break points of ``levels`` (each an HQPLevel).
+
+        Level by level: its inequality rows (bounds included), then its equality rows.
+        """
+        rows, upper, lower, breaks = [], [], [], []
+        end = 0
+        for level in levels:
+            G, h = level.inequality_rows()
+            rows += [G, level.A]
+            upper += [h, level.b]
+            lower += [np.full(h.size, _NO_LOWER), level.b]
+            end += h.size + level.b.size
+            breaks.append(end)
+        A = np.ascontiguousarray(np.vstack(rows)) if rows else np.zeros((0, n))
+        bupper = np.concatenate(upper) if upper else np.zeros(0)
+        blower = np.concatenate(lower) if lower else np.zeros(0)
+        sense = np.zeros(bupper.size, dtype=np.intc)
+        return A, bupper, blower, sense, np.array(breaks, dtype=np.intc)
+
+    def solve_arrays(
+        self,
+        A: np.ndarray,
+        bupper: np.ndarray,
+        blower: np.ndarray,
+        sense: np.ndarray,
+        break_points: np.ndarray,
+    ) -> np.ndarray:
+        """DAQP's x for the arrays of :meth:`arrays`.
+
+        Raises:
+            QPError: DAQP's exit flag says it found no solution (flag < 1) or stopped with
+                no freedom left after a failure (3).
+        """
+        x, _, flag, _ = self._solve(
+            None,
+            None,
+            A,
+            bupper,
+            blower,
+            sense,
+            break_points=break_points,
+            rho_soft=self.rho_soft,
+            iter_limit=self.iter_limit,
+        )
+        if flag < 1 or flag == 3:
+            n = A.shape[1]
+            problem = QuadraticProgram(np.eye(n), np.zeros(n), A, bupper)
+            raise QPError(f"daqp hierarchical: exit flag {flag}", problem, str(flag))
+        return np.asarray(x, dtype=float)
+
+    def solve_x(self, levels: Sequence[Any], n: int) -> np.ndarray:
+        """DAQP's x for ``levels`` (see :meth:`solve_arrays`)."""
+        return self.solve_arrays(*self.arrays(levels, n))
