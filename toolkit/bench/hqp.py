@@ -23,10 +23,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from toolkit.bench.hqp_stacks import bench_stacks
 from toolkit.bench.timing import median_call_us
 from toolkit.collision.scene import CollisionScene
 from toolkit.description.presets import PRESETS
@@ -201,26 +203,53 @@ def main(argv: list[str] | None = None) -> int:
     """Print the table (or JSON)."""
     parser = argparse.ArgumentParser(prog="python -m toolkit.bench.hqp")
     parser.add_argument("--repeat", type=int, default=300, help="calls per case")
-    parser.add_argument("--peers", action="store_true", help="also time pink's solve_ik")
+    parser.add_argument(
+        "--peers",
+        action="store_true",
+        help="also time pink's solve_ik, and DAQP's hierarchical mode on random stacks",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     args = parser.parse_args(argv)
     return print_bench(args.repeat, args.peers, args.json)
 
 
 def print_bench(repeat: int, peers: bool, as_json: bool) -> int:
-    """Time :func:`bench_hqp` (and :func:`bench_pink` with ``peers``) and print the table.
+    """Time :func:`bench_hqp` and print the table (with ``peers``, more tables).
+
+    With ``peers`` also :func:`bench_pink` and DAQP's hierarchical mode on the seeded random
+    stacks (:func:`~toolkit.bench.hqp_stacks.bench_stacks`).
 
     ``python -m toolkit bench --hqp`` and ``python -m toolkit.bench.hqp`` call this.
     """
     rows = bench_hqp(repeat)
+    stacks = []
     if peers:
-        rows += bench_pink(repeat)
+        stacks = bench_stacks(300, 3 * repeat)
+        try:
+            rows += bench_pink(repeat)
+        except InputError as error:  # pink missing: the DAQP rows still stand
+            print(f"pink rows left out: {error}", file=sys.stderr)
     if as_json:
-        print(json.dumps([r.as_dict() for r in rows], indent=2))
+        table: dict[str, object] = {"steps": [r.as_dict() for r in rows]}
+        if peers:
+            table["random_stacks"] = [r.as_dict() for r in stacks]
+        print(json.dumps(table if peers else table["steps"], indent=2))
         return 0
     print(f"{'case':<26}{'level':<14}{'median [µs]':>12}{'rows':>6}{'QPs':>6}")
     for r in rows:
         print(f"{r.case:<26}{r.level:<14}{r.median_us:>12.1f}{r.rows:>6}{r.qp_solves:>6.2f}")
+    if stacks:
+        print()
+        print("300 seeded random 7-DOF stacks (bounds + 6 rows, 2-row tip, 7-row posture);")
+        print("slacks against DAQP's, lexicographically (better / equal / worse):")
+        print(
+            f"{'solver':<26}{'median [µs]':>12}{'better':>8}{'equal':>7}{'worse':>7}{'proven':>8}"
+        )
+        for s in stacks:
+            print(
+                f"{s.case:<26}{s.median_us:>12.1f}{s.better:>8}{s.equal:>7}{s.worse:>7}"
+                f"{s.proven:>8}"
+            )
     return 0
 
 

@@ -99,13 +99,20 @@ class StackRow:
 
 
 def bench_stacks(count: int = 300, repeat: int = 900, seed: int = 0) -> list[StackRow]:
-    """Ours (level QPs; DAQP's guess) and DAQP's hierarchical mode on the same stacks."""
+    """Ours and DAQP's hierarchical mode on the same stacks, timed in turn.
+
+    Ours: the level QPs then the proof; with DAQP's guess; the level QPs alone (as before).
+    """
     if repeat < 10:
         raise InputError(f"repeat must be at least 10, got {repeat}")
     stacks = random_stacks(count, seed)
     peer = DaqpHierarchy()
     arrays = [peer.arrays(levels, 7) for levels in stacks]
-    solvers = {"ours": HierarchicalQP(), "ours, DAQP's guess": HierarchicalQP(guess="daqp")}
+    solvers = {
+        "ours": HierarchicalQP(),
+        "ours, DAQP's guess": HierarchicalQP(guess="daqp"),
+        "ours, level QPs only": HierarchicalQP(polish=False),
+    }
     theirs = [
         slacks(levels, peer.solve_arrays(*a)) for levels, a in zip(stacks, arrays, strict=True)
     ]

@@ -228,9 +228,17 @@ class HQPLevel:
         return int(self.A.shape[1])
 
     def inequality_rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """G and h with the finite bounds appended as rows (x ≤ u and −x ≤ −l)."""
+        """G and h with the finite bounds appended as rows (x ≤ u and −x ≤ −l).
+
+        Built once per level (the level is immutable) and shared: do not write to them.
+        """
         if self.lower is None and self.upper is None:
             return self.G, self.h
+        return self._bounded_rows
+
+    @cached_property
+    def _bounded_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """G and h with the finite bounds appended (read-only, made on first use)."""
         rows, limits = [self.G], [self.h]
         eye = np.eye(self.n)
         if self.upper is not None:
@@ -241,7 +249,10 @@ class HQPLevel:
             keep = np.isfinite(self.lower)
             rows.append(-eye[keep])
             limits.append(-self.lower[keep])
-        return np.vstack(rows), np.concatenate(limits)
+        G, h = np.vstack(rows), np.concatenate(limits)
+        G.setflags(write=False)
+        h.setflags(write=False)
+        return G, h
 
 
 @dataclass(frozen=True)

@@ -170,22 +170,20 @@ def certify(
     held_eq: list[np.ndarray] = []  # rows above that keep their values
     held_in: list[np.ndarray] = []  # tight rows above (multiplier ≥ 0)
     for level, rows in zip(levels, active, strict=True):
-        gradient = np.zeros(x.size)
-        if level.b.size:
-            gradient += level.A.T @ (level.A @ x - level.b)
+        gradient = level.A.T @ (level.A @ x - level.b) if level.b.size else None
         if level.h.size:
             residual = level.G @ x - level.h
             room = tolerance * np.maximum(1.0, np.abs(level.h))
             tight, violated = rows.tight, rows.violated
-            if np.any(np.abs(residual[tight]) > room[tight]):
-                return False
-            if np.any(residual[violated] <= 0.0):
-                return False
-            if np.any(residual[~(tight | violated)] > room[~(tight | violated)]):
+            broken = np.where(
+                tight, np.abs(residual) > room, np.where(violated, residual <= 0.0, residual > room)
+            )
+            if broken.any():
                 return False
             if violated.any():
-                gradient += level.G[violated].T @ residual[violated]
-        if not _stationary(gradient, held_eq, held_in, tolerance):
+                pull = level.G[violated].T @ residual[violated]
+                gradient = pull if gradient is None else gradient + pull
+        if gradient is not None and not _stationary(gradient, held_eq, held_in, tolerance):
             return False
         if level.b.size:
             held_eq.append(level.A)
@@ -211,7 +209,9 @@ def _stationary(
         return size <= tolerance
     blocks = held_eq + held_in
     C = np.vstack(blocks) if len(blocks) > 1 else blocks[0]
-    U, sigma, Vt = _svd(C.T)
+    U, sigma, Vt, info = _dgesdd(C.T, full_matrices=0)
+    if info != 0:
+        U, sigma, Vt = np.linalg.svd(C.T, full_matrices=False)
     rank = int(np.count_nonzero(sigma > 1e-12 * sigma[0])) if sigma.size and sigma[0] > 0 else 0
     projected = U[:, :rank].T @ gradient
     scale = max(1.0, size)
