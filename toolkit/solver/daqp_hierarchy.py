@@ -21,12 +21,14 @@ result only if it is proven optimal (:mod:`toolkit.solver.hqp_kkt`).
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from toolkit.errors import InputError
+from toolkit.linalg import is_shared_identity
 from toolkit.solver.qp_backends import QPError, QuadraticProgram
 
 #: DAQP's "minus infinity" for a one-sided row.
@@ -60,26 +62,33 @@ class DaqpHierarchy:
 
     @staticmethod
     def arrays(
-        levels: Sequence[Any], n: int
+        levels: Sequence[Any], n: int, equalize: bool = False
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """A, bupper, blower, sense and break points of ``levels`` (each an HQPLevel).
 
-        Level by level: its inequality rows (bounds included), then its equality rows.
+        Level by level: its inequality rows (bounds included), then its equality rows. The
+        first level's rows are hard (DAQP's rows before its first break point), the others
+        soft. With ``equalize``, each level's equality rows are first rotated to rows of
+        equal norm (:func:`equal_norms`), so that DAQP's row normalisation weighs them alike
+        and its level cost is a multiple of ‖A x − b‖².
         """
         rows, upper, lower, breaks = [], [], [], []
         end = 0
         for level in levels:
             G, h = level.inequality_rows()
-            rows += [G, level.A]
-            upper += [h, level.b]
-            lower += [np.full(h.size, _NO_LOWER), level.b]
-            end += h.size + level.b.size
+            A, b = level.A, level.b
+            if equalize and b.size > 1:
+                A, b = equal_norms(A, b)
+            rows += [G, A]
+            upper += [h, b]
+            lower += [np.full(h.size, _NO_LOWER), b]
+            end += h.size + b.size
             breaks.append(end)
-        A = np.ascontiguousarray(np.vstack(rows)) if rows else np.zeros((0, n))
+        A_all = np.ascontiguousarray(np.vstack(rows)) if rows else np.zeros((0, n))
         bupper = np.concatenate(upper) if upper else np.zeros(0)
         blower = np.concatenate(lower) if lower else np.zeros(0)
         sense = np.zeros(bupper.size, dtype=np.intc)
-        return A, bupper, blower, sense, np.array(breaks, dtype=np.intc)
+        return A_all, bupper, blower, sense, np.array(breaks, dtype=np.intc)
 
     def solve_arrays(
         self,
@@ -112,6 +121,51 @@ class DaqpHierarchy:
             raise QPError(f"daqp hierarchical: exit flag {flag}", problem, str(flag))
         return np.asarray(x, dtype=float)
 
-    def solve_x(self, levels: Sequence[Any], n: int) -> np.ndarray:
-        """DAQP's x for ``levels`` (see :meth:`solve_arrays`)."""
-        return self.solve_arrays(*self.arrays(levels, n))
+    def solve_x(self, levels: Sequence[Any], n: int, equalize: bool = False) -> np.ndarray:
+        """DAQP's x for ``levels`` (see :meth:`arrays` and :meth:`solve_arrays`)."""
+        return self.solve_arrays(*self.arrays(levels, n, equalize))
+
+
+def equal_norms(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""W A and W b for an orthogonal W that gives the rows of W A equal norms.
+
+    ‖W(A x − b)‖ = ‖A x − b‖ for any x, and every row of W A has the norm
+    √(tr(A Aᵀ)/m) (by the Schur–Horn theorem such a W exists; it is built from m − 1 plane
+    rotations of the Gram matrix S = A Aᵀ, each setting one diagonal entry to the mean:
+    in the plane (i, j), s_ii(θ) = (s_ii + s_jj)/2 + R cos(2θ − φ) with
+    R = √(((s_ii − s_jj)/2)² + s_ij²) and φ = atan2(s_ij, (s_ii − s_jj)/2)). Rows already
+    of equal norm (a posture, A = I) are returned as they are.
+    """
+    if is_shared_identity(A):
+        return A, b
+    if b.size == 2:  # one rotation, in closed form
+        a0, a1 = A[0], A[1]
+        p, q, r = float(a0 @ a0), float(a0 @ a1), float(a1 @ a1)
+        if abs(p - r) <= 1e-12 * (p + r):
+            return A, b
+        # s_00(θ) = (p + r)/2 + ((p − r)/2) cos 2θ + q sin 2θ = (p + r)/2
+        theta = 0.5 * math.atan2(r - p, 2.0 * q)
+        c, s = math.cos(theta), math.sin(theta)
+        W = np.array([[c, s], [-s, c]])
+        return W @ A, W @ b
+    S = A @ A.T
+    d = np.diag(S).copy()
+    mean = float(d.mean())
+    if float(np.max(np.abs(d - mean))) <= 1e-12 * max(mean, 1e-300):
+        return A, b
+    W = np.eye(b.size)
+    for _ in range(b.size - 1):
+        i, j = int(np.argmax(d)), int(np.argmin(d))
+        if d[i] - d[j] <= 1e-12 * mean:
+            break
+        half = 0.5 * (d[i] - d[j])
+        radius = math.hypot(half, float(S[i, j]))
+        phi = math.atan2(float(S[i, j]), half)
+        theta = 0.5 * (phi + math.acos(max(-1.0, min(1.0, (mean - 0.5 * (d[i] + d[j])) / radius))))
+        c, s = math.cos(theta), math.sin(theta)
+        R = np.eye(b.size)
+        R[i, i], R[i, j], R[j, i], R[j, j] = c, s, -s, c
+        W = R @ W
+        S = R @ S @ R.T
+        d = np.diag(S).copy()
+    return W @ A, W @ b

@@ -401,7 +401,8 @@ class HierarchicalQP:
                 LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)
             ]
             try:
-                exact = prove(_kkt_rows(levels, rows), self.guess.solve_x(levels, n), self.rcond)
+                guess = self.guess.solve_x(levels, n, equalize=True)
+                exact = prove(_kkt_rows(levels, rows), guess, self.rcond)
             except QPError:
                 exact = None
             if exact is not None:

@@ -33,6 +33,8 @@ import numpy as np
 from scipy.linalg.lapack import dgesdd as _dgesdd
 from scipy.optimize import nnls as _nnls
 
+from toolkit.linalg import is_shared_identity
+
 #: Relative tolerance of a tight row in the guess (the level QPs hold the rows above with a
 #: room of 1e-9 and a regularisation that moves a row by up to ~1e-6; DAQP meets its rows to
 #: its ``primal_tol``, 1e-6). A row the guess misreads fails the proof, never the answer.
@@ -61,10 +63,22 @@ class LevelRows:
 
 @dataclass(frozen=True)
 class ActiveRows:
-    """Which inequality rows of one level are tight and which are violated (boolean masks)."""
+    """Which inequality rows of one level are tight and which are violated.
+
+    Attributes:
+        tight: Boolean mask of the tight rows.
+        violated: Boolean mask of the violated rows.
+        any_tight: Whether some row is tight.
+        any_violated: Whether some row is violated.
+    """
 
     tight: np.ndarray
     violated: np.ndarray
+    any_tight: bool
+    any_violated: bool
+
+
+_NONE = ActiveRows(np.zeros(0, dtype=bool), np.zeros(0, dtype=bool), False, False)
 
 
 def classify(
@@ -76,17 +90,17 @@ def classify(
         if level.h.size:
             residual = level.G @ x - level.h
             room = tolerance * np.maximum(1.0, np.abs(level.h))
-            out.append(ActiveRows(np.abs(residual) <= room, residual > room))
+            tight, violated = np.abs(residual) <= room, residual > room
+            out.append(ActiveRows(tight, violated, bool(tight.any()), bool(violated.any())))
         else:
-            empty = np.zeros(0, dtype=bool)
-            out.append(ActiveRows(empty, empty))
+            out.append(_NONE)
     return out
 
 
-def _svd(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    U, sigma, Vt, info = _dgesdd(matrix, full_matrices=1)
+def _svd(matrix: np.ndarray, full: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    U, sigma, Vt, info = _dgesdd(matrix, full_matrices=full)
     if info != 0:
-        return np.linalg.svd(matrix, full_matrices=True)
+        return np.linalg.svd(matrix, full_matrices=bool(full))
     return U, sigma, Vt
 
 
@@ -98,9 +112,12 @@ def _impose(
     rcond: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The new x = x + Z (M Z)⁺(t − M x), and the basis Z 𝒩(M Z) of what the rows leave free."""
+    if Z is not None and is_shared_identity(rows):  # M Z = Z: orthonormal, sees everything
+        return x + Z @ (Z.T @ (targets - x)), Z[:, :0]
     MZ = rows if Z is None else rows @ Z
     U, sigma, Vt = _svd(MZ)
-    rank = int(np.count_nonzero(sigma > rcond * sigma[0])) if sigma.size and sigma[0] > 0 else 0
+    top = float(sigma[0]) if sigma.size else 0.0
+    rank = int(np.count_nonzero(sigma > rcond * top)) if top > 0.0 else 0
     z = Vt[:rank].T @ ((U[:, :rank].T @ (targets - rows @ x)) / sigma[:rank])
     if Z is None:
         return x + z, Vt[rank:].T
@@ -121,34 +138,25 @@ def exact_pass(
     for level, rows in zip(levels, active, strict=True):
         if Z is not None and Z.shape[1] == 0:
             return x, False
-        if rows.tight.any():
+        if rows.any_tight:
             x, Z = _impose(level.G[rows.tight], level.h[rows.tight], x, Z, rcond)
             if Z.shape[1] == 0:
                 return x, False
-        if rows.violated.any():
+        if rows.any_violated:
             M = np.vstack([level.A, level.G[rows.violated]])
             t = np.concatenate([level.b, level.h[rows.violated]])
         else:
             M, t = level.A, level.b
         if t.size:
-            x, Z = _impose(M, t, x, Z, rcond)
+            if Z is None and is_shared_identity(M):
+                x, Z = t.copy(), M[:, :0]
+            else:
+                x, Z = _impose(M, t, x, Z, rcond)
     if Z is None:
         return np.zeros(n), True
     if Z.shape[1] == 0:
         return x, False
     return x - Z @ (Z.T @ x), True
-
-
-def prove(
-    levels: Sequence[LevelRows], guess: np.ndarray, rcond: float = 1e-10
-) -> np.ndarray | None:
-    """The exact lexicographic x from ``guess``'s active rows, or None if it is not proven.
-
-    :func:`classify`, :func:`exact_pass`, then :func:`certify`.
-    """
-    active = classify(levels, guess)
-    x, smallest = exact_pass(levels, active, guess.size, rcond)
-    return x if certify(levels, active, x, smallest) else None
 
 
 def certify(
@@ -170,28 +178,34 @@ def certify(
     held_eq: list[np.ndarray] = []  # rows above that keep their values
     held_in: list[np.ndarray] = []  # tight rows above (multiplier ≥ 0)
     for level, rows in zip(levels, active, strict=True):
-        gradient = level.A.T @ (level.A @ x - level.b) if level.b.size else None
+        gradient = None
+        if level.b.size:
+            gradient = (
+                (x - level.b)
+                if is_shared_identity(level.A)
+                else level.A.T @ (level.A @ x - level.b)
+            )
         if level.h.size:
             residual = level.G @ x - level.h
             room = tolerance * np.maximum(1.0, np.abs(level.h))
-            tight, violated = rows.tight, rows.violated
             broken = np.where(
-                tight, np.abs(residual) > room, np.where(violated, residual <= 0.0, residual > room)
+                rows.tight,
+                np.abs(residual) > room,
+                np.where(rows.violated, residual <= 0.0, residual > room),
             )
             if broken.any():
                 return False
-            if violated.any():
-                pull = level.G[violated].T @ residual[violated]
+            if rows.any_violated:
+                pull = level.G[rows.violated].T @ residual[rows.violated]
                 gradient = pull if gradient is None else gradient + pull
         if gradient is not None and not _stationary(gradient, held_eq, held_in, tolerance):
             return False
         if level.b.size:
             held_eq.append(level.A)
-        if level.h.size:
-            if rows.violated.any():
-                held_eq.append(level.G[rows.violated])
-            if rows.tight.any():
-                held_in.append(level.G[rows.tight])
+        if rows.any_violated:
+            held_eq.append(level.G[rows.violated])
+        if rows.any_tight:
+            held_in.append(level.G[rows.tight])
     return not smallest or _stationary(x.copy(), held_eq, held_in, tolerance)
 
 
@@ -201,40 +215,42 @@ def _stationary(
     held_in: list[np.ndarray],
     tolerance: float,
 ) -> bool:
-    """Whether −gradient = Eᵀν + Tᵀμ with μ ≥ 0 (least-squares multipliers)."""
+    """Whether −gradient = Eᵀν + Tᵀμ with μ ≥ 0, to ``tolerance`` relative to ‖gradient‖.
+
+    E is projected out (an orthonormal basis of its row space, by SVD); the rest is
+    non-negative least squares (Lawson–Hanson) in μ, whose misfit decides. The multipliers of
+    tight rows are not unique where the rows above are dependent (more tight rows than
+    freedom, often): NNLS finds non-negative ones whenever they exist.
+    """
     size = math.sqrt(float(gradient @ gradient))
     if size == 0.0:
         return True
-    if not held_eq and not held_in:
-        return size <= tolerance
-    blocks = held_eq + held_in
-    C = np.vstack(blocks) if len(blocks) > 1 else blocks[0]
-    U, sigma, Vt, info = _dgesdd(C.T, full_matrices=0)
-    if info != 0:
-        U, sigma, Vt = np.linalg.svd(C.T, full_matrices=False)
-    rank = int(np.count_nonzero(sigma > 1e-12 * sigma[0])) if sigma.size and sigma[0] > 0 else 0
-    projected = U[:, :rank].T @ gradient
-    scale = max(1.0, size)
-    misfit = gradient - U[:, :rank] @ projected  # (I − U Uᵀ) g
-    if float(misfit @ misfit) > (tolerance * scale) ** 2:
-        return False
-    multipliers = -(Vt[:rank].T @ (projected / sigma[:rank]))
-    m_eq = sum(block.shape[0] for block in held_eq)
-    mu = multipliers[m_eq:]
-    bound = -tolerance * max(1.0, float(np.abs(multipliers).max()))
-    if not mu.size or float(mu.min()) >= bound:
-        return True
-    # Rows above that are dependent (more tight rows than freedom) leave the multipliers
-    # non-unique: the least-squares ones may be negative where non-negative ones exist.
-    # Project E out and solve for μ ≥ 0 (Lawson–Hanson NNLS).
-    T = np.vstack(held_in) if len(held_in) > 1 else held_in[0]
-    target, rows = -gradient, T.T
+    scale = tolerance * max(1.0, size)
+    target = -gradient
+    rows = None
+    if held_in:
+        rows = (np.vstack(held_in) if len(held_in) > 1 else held_in[0]).T
     if held_eq:
         E = np.vstack(held_eq) if len(held_eq) > 1 else held_eq[0]
-        U, sigma, _ = _svd(E.T)
-        rank = int(np.count_nonzero(sigma > 1e-12 * sigma[0])) if sigma.size else 0
-        Q = U[:, :rank]
+        U, sigma, _ = _svd(E.T, 0)
+        top = float(sigma[0]) if sigma.size else 0.0
+        Q = U[:, : int(np.count_nonzero(sigma > 1e-12 * top))] if top > 0.0 else U[:, :0]
         target = target - Q @ (Q.T @ target)
-        rows = rows - Q @ (Q.T @ rows)
-    _, misfit_norm = _nnls(rows, target)
-    return bool(misfit_norm <= tolerance * scale)
+        if rows is not None:
+            rows = rows - Q @ (Q.T @ rows)
+    if rows is None:
+        return math.sqrt(float(target @ target)) <= scale
+    _, misfit = _nnls(rows, target)
+    return bool(misfit <= scale)
+
+
+def prove(
+    levels: Sequence[LevelRows], guess: np.ndarray, rcond: float = 1e-10
+) -> np.ndarray | None:
+    """The exact lexicographic x from ``guess``'s active rows, or None if it is not proven.
+
+    :func:`classify`, :func:`exact_pass`, then :func:`certify`.
+    """
+    active = classify(levels, guess)
+    x, smallest = exact_pass(levels, active, guess.size, rcond)
+    return x if certify(levels, active, x, smallest) else None
