@@ -85,3 +85,39 @@ def test_daqp_arrays_are_the_levels_rows():
     assert not sense.any()
     x = DaqpHierarchy().solve_x(levels, n)
     assert x[0] <= 0.5 + 1e-6 and x[1] == pytest.approx(2.0, abs=1e-6)
+
+
+def test_a_guess_that_fails_its_proof_falls_back_to_the_level_qps(monkeypatch):
+    """DAQP's guess replaced by x = 0 (no row tight: the proof fails): the level QPs solve
+    the stack, polished and proven, to the same x as without a guess."""
+    from toolkit.solver import daqp_hierarchy
+
+    levels = random_stacks(5, seed=11)
+    expected = [HierarchicalQP().solve(stack, 7).x for stack in levels]
+    monkeypatch.setattr(
+        daqp_hierarchy.DaqpHierarchy, "solve_x", lambda self, *args, **kwargs: np.zeros(7)
+    )
+    solver = HierarchicalQP(guess="daqp")
+    for stack, x in zip(levels, expected, strict=True):
+        solution = solver.solve(stack, 7)
+        assert solution.proven and solution.qp_solves > 0
+        assert np.max(np.abs(solution.x - x)) < 1e-12
+
+
+def test_equal_norms_keeps_the_residual_norm_and_equalises_the_rows():
+    from toolkit.linalg import identity
+    from toolkit.solver.daqp_hierarchy import equal_norms
+
+    rng = np.random.default_rng(12)
+    for m in (2, 3, 5):
+        A = rng.normal(size=(m, 7)) * rng.uniform(0.1, 3.0, (m, 1))
+        b = rng.normal(size=m)
+        WA, Wb = equal_norms(A, b)
+        norms = np.linalg.norm(WA, axis=1)
+        assert np.max(norms) - np.min(norms) < 1e-12 * np.max(norms)
+        for x in rng.normal(size=(5, 7)):
+            assert np.linalg.norm(WA @ x - Wb) == pytest.approx(
+                np.linalg.norm(A @ x - b), rel=1e-12
+            )
+    eye = identity(7)
+    assert equal_norms(eye, np.ones(7))[0] is eye

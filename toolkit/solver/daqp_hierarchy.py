@@ -62,33 +62,49 @@ class DaqpHierarchy:
 
     @staticmethod
     def arrays(
-        levels: Sequence[Any], n: int, equalize: bool = False
+        levels: Sequence[Any], n: int, equalize: bool = False, soft_first: bool = False
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """A, bupper, blower, sense and break points of ``levels`` (each an HQPLevel).
 
         Level by level: its inequality rows (bounds included), then its equality rows. The
-        first level's rows are hard (DAQP's rows before its first break point), the others
-        soft. With ``equalize``, each level's equality rows are first rotated to rows of
-        equal norm (:func:`equal_norms`), so that DAQP's row normalisation weighs them alike
-        and its level cost is a multiple of ‖A x − b‖².
+        first level's rows are hard (DAQP's rows before its first break point: a first level
+        that cannot be met is DAQP's failure), the others soft; with ``soft_first`` every
+        level is soft (a break point 0 first). With ``equalize``, each level's equality
+        rows are first rotated to rows of equal norm (:func:`equal_norms`), so that DAQP's
+        row normalisation weighs them alike and its level cost is a multiple of ‖A x − b‖².
         """
-        rows, upper, lower, breaks = [], [], [], []
+        rows, upper, one_sided = [], [], []
+        breaks = [0] if soft_first else []
         end = 0
         for level in levels:
             G, h = level.inequality_rows()
             A, b = level.A, level.b
-            if equalize and b.size > 1:
-                A, b = equal_norms(A, b)
-            rows += [G, A]
-            upper += [h, b]
-            lower += [np.full(h.size, _NO_LOWER), b]
-            end += h.size + b.size
+            if h.size:
+                rows.append(G)
+                upper.append(h)
+                one_sided.append((end, end + h.size))
+                end += h.size
+            if b.size:
+                if equalize and b.size > 1:
+                    A, b = equal_norms(A, b)
+                rows.append(A)
+                upper.append(b)
+                end += b.size
             breaks.append(end)
-        A_all = np.ascontiguousarray(np.vstack(rows)) if rows else np.zeros((0, n))
-        bupper = np.concatenate(upper) if upper else np.zeros(0)
-        blower = np.concatenate(lower) if lower else np.zeros(0)
-        sense = np.zeros(bupper.size, dtype=np.intc)
-        return A_all, bupper, blower, sense, np.array(breaks, dtype=np.intc)
+        if not rows:
+            return (
+                np.zeros((0, n)),
+                np.zeros(0),
+                np.zeros(0),
+                np.zeros(0, dtype=np.intc),
+                _ints(breaks),
+            )
+        A_all = np.concatenate(rows) if len(rows) > 1 else np.ascontiguousarray(rows[0])
+        bupper = np.concatenate(upper) if len(upper) > 1 else upper[0].copy()
+        blower = bupper.copy()
+        for start, stop in one_sided:
+            blower[start:stop] = _NO_LOWER
+        return A_all, bupper, blower, np.zeros(end, dtype=np.intc), _ints(breaks)
 
     def solve_arrays(
         self,
@@ -121,9 +137,15 @@ class DaqpHierarchy:
             raise QPError(f"daqp hierarchical: exit flag {flag}", problem, str(flag))
         return np.asarray(x, dtype=float)
 
-    def solve_x(self, levels: Sequence[Any], n: int, equalize: bool = False) -> np.ndarray:
+    def solve_x(
+        self, levels: Sequence[Any], n: int, equalize: bool = False, soft_first: bool = False
+    ) -> np.ndarray:
         """DAQP's x for ``levels`` (see :meth:`arrays` and :meth:`solve_arrays`)."""
-        return self.solve_arrays(*self.arrays(levels, n, equalize))
+        return self.solve_arrays(*self.arrays(levels, n, equalize, soft_first))
+
+
+def _ints(values: list[int]) -> np.ndarray:
+    return np.array(values, dtype=np.intc)
 
 
 def equal_norms(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

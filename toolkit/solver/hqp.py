@@ -396,17 +396,6 @@ class HierarchicalQP:
             if level.n != n:
                 raise InputError(f"level '{level.name}' has {level.n} columns, expected {n}")
         rows = [level.inequality_rows() for level in levels]
-        if self.guess is not None:
-            kkt_rows = [
-                LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)
-            ]
-            try:
-                guess = self.guess.solve_x(levels, n, equalize=True)
-                exact = prove(_kkt_rows(levels, rows), guess, self.rcond)
-            except QPError:
-                exact = None
-            if exact is not None:
-                return HQPSolution(exact, tuple(levels), 0, True)
         G_all, h_all = _stack(rows, n)
         room = self.tolerance * np.maximum(1.0, np.abs(h_all))
         #: Row limits: the held ones (levels above) and, for the level at hand, h + room.
@@ -415,10 +404,18 @@ class HierarchicalQP:
         Z: np.ndarray | None = None  # None: the identity (nothing held yet)
         solves = 0
         end = 0
+        guessed = self.guess is None  # DAQP's guess is tried at the first QP, once
         for level, (G, h) in zip(levels, rows, strict=True):
             start, end = end, end + h.size
             if Z is None or Z.shape[1] > 0:
-                x, Z, solved = self._level(level, h, x, Z, G_all[:end], limit[:end])
+                step = self._level(level, h, x, Z, G_all[:end], limit[:end], guessed)
+                if step is None:  # a QP is needed: first the guess, proven
+                    guessed = True
+                    exact = self._from_guess(levels, rows, n)
+                    if exact is not None:
+                        return HQPSolution(exact, tuple(levels), 0, True)
+                    step = self._level(level, h, x, Z, G_all[:end], limit[:end], True)
+                x, Z, solved = step  # type: ignore[misc]
                 if solved:
                     solves += 1
                     # A backend meets the held rows to its own tolerance: hold what it
@@ -432,16 +429,34 @@ class HierarchicalQP:
             if end > start:
                 limit[start:end] = np.maximum(h, G @ x) + room[start:end]
         if Z is None or Z.shape[1] > 0:
-            x, solved = self._smallest(x, Z, G_all, limit)
+            smallest = self._smallest(x, Z, G_all, limit, guessed)
+            if smallest is None:
+                exact = self._from_guess(levels, rows, n)
+                if exact is not None:
+                    return HQPSolution(exact, tuple(levels), 0, True)
+                smallest = self._smallest(x, Z, G_all, limit, True)
+            x, solved = smallest  # type: ignore[misc]
             solves += solved
         if solves and self.polish:
-            kkt_rows = [
-                LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)
-            ]
-            exact = prove(kkt_rows, x, self.rcond)
+            exact = prove(_kkt_rows(levels, rows), x, self.rcond)
             if exact is not None:
                 return HQPSolution(exact, tuple(levels), solves, True)
         return HQPSolution(x, tuple(levels), solves)
+
+    def _from_guess(
+        self, levels: Sequence[HQPLevel], rows: list[tuple[np.ndarray, np.ndarray]], n: int
+    ) -> np.ndarray | None:
+        """The exact x from DAQP's guess, or None where DAQP fails or the proof does.
+
+        DAQP gets each level's equality rows at equal norms, and every level soft.
+        """
+        if self.guess is None:
+            return None
+        try:
+            guess = self.guess.solve_x(levels, n, equalize=True, soft_first=True)
+        except (QPError, ValueError):  # DAQP's failure, or arrays it refused: no guess
+            return None
+        return prove(_kkt_rows(levels, rows), guess, self.rcond)
 
     # --- one level -----------------------------------------------------------------
 
@@ -453,11 +468,13 @@ class HierarchicalQP:
         Z: np.ndarray | None,
         G: np.ndarray,
         limit: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, int]:
+        qp: bool = True,
+    ) -> tuple[np.ndarray, np.ndarray, int] | None:
         """One level: the new x, the basis Z of what it leaves free, and the QPs solved.
 
         ``G`` and ``limit`` are the inequality rows of every higher level and then this
-        one's own (the last ``own_h.size``), whose limit is h + room.
+        one's own (the last ``own_h.size``), whose limit is h + room. Without ``qp``, a
+        level that needs its QP returns None.
         """
         A, b = level.A, level.b
         n = x.size
@@ -495,6 +512,8 @@ class HierarchicalQP:
             free = np.eye(n) if Z is None else Z
         if not G.shape[0] or bool((G @ candidate <= limit).all()):
             return candidate, free, 0
+        if not qp:
+            return None
         # The least-squares step breaks a row: the level's QP in (z, w).
         basis = np.eye(n) if Z is None else Z
         r, m = basis.shape[1], own_h.size
@@ -535,9 +554,17 @@ class HierarchicalQP:
             ) from None
 
     def _smallest(
-        self, x: np.ndarray, Z: np.ndarray | None, G: np.ndarray, limit: np.ndarray
-    ) -> tuple[np.ndarray, int]:
-        """The x that leaves the smallest ‖x‖ in what every level left free."""
+        self,
+        x: np.ndarray,
+        Z: np.ndarray | None,
+        G: np.ndarray,
+        limit: np.ndarray,
+        qp: bool = True,
+    ) -> tuple[np.ndarray, int] | None:
+        """The x that leaves the smallest ‖x‖ in what every level left free.
+
+        Without ``qp``, None where a QP is needed.
+        """
         if Z is None:
             candidate = np.zeros_like(x)
             basis = np.eye(x.size)
@@ -546,6 +573,8 @@ class HierarchicalQP:
             basis = Z
         if not G.shape[0] or bool((G @ candidate <= limit).all()):
             return candidate, 0
+        if not qp:
+            return None
         r = basis.shape[1]
         problem = QuadraticProgram(np.eye(r), basis.T @ x, G @ basis, limit - G @ x)
         return x + basis @ self._solve_qp(problem, "smallest x"), 1

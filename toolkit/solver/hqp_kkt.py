@@ -251,6 +251,11 @@ def prove(
 
     :func:`classify`, :func:`exact_pass`, then :func:`certify`.
     """
-    active = classify(levels, guess)
-    x, smallest = exact_pass(levels, active, guess.size, rcond)
-    return x if certify(levels, active, x, smallest) else None
+    # Rows near the largest magnitudes (1e150) may overflow the pass: such an x is not
+    # finite and is not proven (NaN would pass the comparisons of the proof unseen).
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        active = classify(levels, guess)
+        x, smallest = exact_pass(levels, active, guess.size, rcond)
+        if not math.isfinite(float(x @ x)):
+            return None
+        return x if certify(levels, active, x, smallest) else None
