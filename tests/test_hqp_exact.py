@@ -24,8 +24,8 @@ def _reference(levels, guesses):
 @pytest.mark.parametrize("guess", [None, "daqp"])
 def test_every_levels_slack_equals_the_exact_reference(guess):
     """On random stacks whose level-0 rows bind, each level's slack is the proven optimum's
-    to 1e-9 and level 0's rows hold to rounding (the level QPs alone left 4.5e-9 and a
-    posture slack up to 3e-3 off)."""
+    to 1e-9 and level 0's rows hold to rounding (the level QPs alone broke them by up to
+    5e-9 and left slacks up to 7e-7 off)."""
     solver = HierarchicalQP(guess=guess)
     peer = DaqpHierarchy()
     binding = 0

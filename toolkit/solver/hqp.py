@@ -343,8 +343,9 @@ class HierarchicalQP:
         tolerance: Feasibility tolerance of inequality rows, relative to max(1, |h|).
         polish: After level QPs, solve the equality hierarchy their active rows make
             exactly and keep it where it is proven optimal (:mod:`toolkit.solver.hqp_kkt`):
-            the level QPs meet the rows above to ``tolerance`` and their regularisation
-            moves a slack by up to ~10⁻³ on ill-conditioned levels; the polished x is exact
+            the level QPs meet the rows above to ``tolerance`` (rows of level 0 broken by up
+            to 5·10⁻⁹ on the random stacks of :mod:`toolkit.bench.hqp_stacks`) and their
+            regularisation moves the slacks (by up to 7·10⁻⁷ there); the polished x is exact
             to rounding.
         guess: ``"daqp"``: first take the active rows of DAQP's hierarchical mode
             (:class:`~toolkit.solver.daqp_hierarchy.DaqpHierarchy`, one call), polished
