@@ -45,6 +45,8 @@ from scipy.linalg.lapack import dgesdd as _dgesdd
 
 from toolkit.errors import InputError
 from toolkit.linalg import identity
+from toolkit.solver.daqp_hierarchy import DaqpHierarchy
+from toolkit.solver.hqp_kkt import LevelRows, prove
 from toolkit.solver.qp_backends import (
     QPBackend,
     QPBackendError,
@@ -226,9 +228,17 @@ class HQPLevel:
         return int(self.A.shape[1])
 
     def inequality_rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """G and h with the finite bounds appended as rows (x ≤ u and −x ≤ −l)."""
+        """G and h with the finite bounds appended as rows (x ≤ u and −x ≤ −l).
+
+        Built once per level (the level is immutable) and shared: do not write to them.
+        """
         if self.lower is None and self.upper is None:
             return self.G, self.h
+        return self._bounded_rows
+
+    @cached_property
+    def _bounded_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """G and h with the finite bounds appended (read-only, made on first use)."""
         rows, limits = [self.G], [self.h]
         eye = np.eye(self.n)
         if self.upper is not None:
@@ -239,7 +249,10 @@ class HQPLevel:
             keep = np.isfinite(self.lower)
             rows.append(-eye[keep])
             limits.append(-self.lower[keep])
-        return np.vstack(rows), np.concatenate(limits)
+        G, h = np.vstack(rows), np.concatenate(limits)
+        G.setflags(write=False)
+        h.setflags(write=False)
+        return G, h
 
 
 @dataclass(frozen=True)
@@ -277,11 +290,15 @@ class HQPSolution:
         x: The joint velocities or accelerations.
         levels: The levels solved, highest priority first.
         qp_solves: How many QPs the backend solved (0 when no inequality bound any level).
+        proven: Whether x was proven the exact lexicographic optimum by the KKT conditions of
+            every level (:mod:`toolkit.solver.hqp_kkt`); False where no QP was needed (the
+            least-squares steps are exact) or where the proof failed.
     """
 
     x: np.ndarray
     levels: tuple[HQPLevel, ...]
     qp_solves: int = field(default=0)
+    proven: bool = field(default=False)
 
     @cached_property
     def slacks(self) -> tuple[LevelSlack, ...]:
@@ -324,6 +341,17 @@ class HierarchicalQP:
         regularization: Weight of ½‖z‖² on the directions a level's cost does not see,
             relative to the level's largest squared singular value (dimensionless).
         tolerance: Feasibility tolerance of inequality rows, relative to max(1, |h|).
+        polish: After level QPs, solve the equality hierarchy their active rows make
+            exactly and keep it where it is proven optimal (:mod:`toolkit.solver.hqp_kkt`):
+            the level QPs meet the rows above to ``tolerance`` (rows of level 0 broken by up
+            to 5·10⁻⁹ on the random stacks of :mod:`toolkit.bench.hqp_stacks`) and their
+            regularisation moves the slacks (by up to 7·10⁻⁷ there); the polished x is exact
+            to rounding.
+        guess: ``"daqp"``: first take the active rows of DAQP's hierarchical mode
+            (:class:`~toolkit.solver.daqp_hierarchy.DaqpHierarchy`, one call), polished
+            and proven as above; where the proof fails (DAQP's answer is lexicographic only
+            up to its soft weight, and about a third of its active sets on random stacks are
+            not the optimum's), the level QPs solve the stack. None: the level QPs only.
     """
 
     def __init__(
@@ -332,6 +360,8 @@ class HierarchicalQP:
         rcond: float = 1e-10,
         regularization: float = 1e-9,
         tolerance: float = 1e-9,
+        polish: bool = True,
+        guess: str | None = None,
     ) -> None:
         for what, value in (
             ("rcond", rcond),
@@ -344,6 +374,10 @@ class HierarchicalQP:
         self.rcond = float(rcond)
         self.regularization = float(regularization)
         self.tolerance = float(tolerance)
+        self.polish = bool(polish)
+        if guess not in (None, "daqp"):
+            raise InputError(f"guess must be None or 'daqp', got {guess!r}")
+        self.guess: DaqpHierarchy | None = DaqpHierarchy() if guess == "daqp" else None
 
     def solve(self, levels: Sequence[HQPLevel], n: int) -> HQPSolution:
         """Solve ``levels`` (highest priority first) for x ∈ Rⁿ.
@@ -371,10 +405,18 @@ class HierarchicalQP:
         Z: np.ndarray | None = None  # None: the identity (nothing held yet)
         solves = 0
         end = 0
+        guessed = self.guess is None  # DAQP's guess is tried at the first QP, once
         for level, (G, h) in zip(levels, rows, strict=True):
             start, end = end, end + h.size
             if Z is None or Z.shape[1] > 0:
-                x, Z, solved = self._level(level, h, x, Z, G_all[:end], limit[:end])
+                step = self._level(level, h, x, Z, G_all[:end], limit[:end], guessed)
+                if step is None:  # a QP is needed: first the guess, proven
+                    guessed = True
+                    exact = self._from_guess(levels, rows, n)
+                    if exact is not None:
+                        return HQPSolution(exact, tuple(levels), 0, True)
+                    step = self._level(level, h, x, Z, G_all[:end], limit[:end], True)
+                x, Z, solved = step  # type: ignore[misc]
                 if solved:
                     solves += 1
                     # A backend meets the held rows to its own tolerance: hold what it
@@ -388,9 +430,34 @@ class HierarchicalQP:
             if end > start:
                 limit[start:end] = np.maximum(h, G @ x) + room[start:end]
         if Z is None or Z.shape[1] > 0:
-            x, solved = self._smallest(x, Z, G_all, limit)
+            smallest = self._smallest(x, Z, G_all, limit, guessed)
+            if smallest is None:
+                exact = self._from_guess(levels, rows, n)
+                if exact is not None:
+                    return HQPSolution(exact, tuple(levels), 0, True)
+                smallest = self._smallest(x, Z, G_all, limit, True)
+            x, solved = smallest  # type: ignore[misc]
             solves += solved
+        if solves and self.polish:
+            exact = prove(_kkt_rows(levels, rows), x, self.rcond)
+            if exact is not None:
+                return HQPSolution(exact, tuple(levels), solves, True)
         return HQPSolution(x, tuple(levels), solves)
+
+    def _from_guess(
+        self, levels: Sequence[HQPLevel], rows: list[tuple[np.ndarray, np.ndarray]], n: int
+    ) -> np.ndarray | None:
+        """The exact x from DAQP's guess, or None where DAQP fails or the proof does.
+
+        DAQP gets each level's equality rows at equal norms, and every level soft.
+        """
+        if self.guess is None:
+            return None
+        try:
+            guess = self.guess.solve_x(levels, n, equalize=True, soft_first=True)
+        except (QPError, ValueError):  # DAQP's failure, or arrays it refused: no guess
+            return None
+        return prove(_kkt_rows(levels, rows), guess, self.rcond)
 
     # --- one level -----------------------------------------------------------------
 
@@ -402,11 +469,13 @@ class HierarchicalQP:
         Z: np.ndarray | None,
         G: np.ndarray,
         limit: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, int]:
+        qp: bool = True,
+    ) -> tuple[np.ndarray, np.ndarray, int] | None:
         """One level: the new x, the basis Z of what it leaves free, and the QPs solved.
 
         ``G`` and ``limit`` are the inequality rows of every higher level and then this
-        one's own (the last ``own_h.size``), whose limit is h + room.
+        one's own (the last ``own_h.size``), whose limit is h + room. Without ``qp``, a
+        level that needs its QP returns None.
         """
         A, b = level.A, level.b
         n = x.size
@@ -444,6 +513,8 @@ class HierarchicalQP:
             free = np.eye(n) if Z is None else Z
         if not G.shape[0] or bool((G @ candidate <= limit).all()):
             return candidate, free, 0
+        if not qp:
+            return None
         # The least-squares step breaks a row: the level's QP in (z, w).
         basis = np.eye(n) if Z is None else Z
         r, m = basis.shape[1], own_h.size
@@ -484,9 +555,17 @@ class HierarchicalQP:
             ) from None
 
     def _smallest(
-        self, x: np.ndarray, Z: np.ndarray | None, G: np.ndarray, limit: np.ndarray
-    ) -> tuple[np.ndarray, int]:
-        """The x that leaves the smallest ‖x‖ in what every level left free."""
+        self,
+        x: np.ndarray,
+        Z: np.ndarray | None,
+        G: np.ndarray,
+        limit: np.ndarray,
+        qp: bool = True,
+    ) -> tuple[np.ndarray, int] | None:
+        """The x that leaves the smallest ‖x‖ in what every level left free.
+
+        Without ``qp``, None where a QP is needed.
+        """
         if Z is None:
             candidate = np.zeros_like(x)
             basis = np.eye(x.size)
@@ -495,9 +574,18 @@ class HierarchicalQP:
             basis = Z
         if not G.shape[0] or bool((G @ candidate <= limit).all()):
             return candidate, 0
+        if not qp:
+            return None
         r = basis.shape[1]
         problem = QuadraticProgram(np.eye(r), basis.T @ x, G @ basis, limit - G @ x)
         return x + basis @ self._solve_qp(problem, "smallest x"), 1
+
+
+def _kkt_rows(
+    levels: Sequence[HQPLevel], rows: list[tuple[np.ndarray, np.ndarray]]
+) -> list[LevelRows]:
+    """Each level's equality rows and its inequality rows (bounds included), for the proof."""
+    return [LevelRows(lv.A, lv.b, G, h) for lv, (G, h) in zip(levels, rows, strict=True)]
 
 
 def _stack(rows: list[tuple[np.ndarray, np.ndarray]], n: int) -> tuple[np.ndarray, np.ndarray]:
