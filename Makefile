@@ -4,11 +4,11 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup browser test lint format pytest docs docs-check demo urdf validate bench notebooks clean
+.PHONY: setup compiler browser test lint format pytest docs docs-check demo urdf validate bench notebooks clean
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml setup.py toolkit/compiled/step_kernels.c
+$(STAMP): pyproject.toml setup.py toolkit/compiled/step_kernels.c | compiler
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.7 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
@@ -23,6 +23,19 @@ lint: setup
 format: setup
 	$(BIN)/ruff format toolkit tests
 	$(BIN)/ruff check --fix toolkit tests
+
+# A C compiler and Python's headers for the control step's kernels (toolkit/compiled/
+# step_kernels.c, built by pip through setup.py), installed only when missing, as `browser`
+# installs Chromium: as root, or with sudo; otherwise one line says what to install.
+compiler:
+	@command -v cc >/dev/null 2>&1 && test -f "$$($(PYTHON) -c 'import sysconfig; print(sysconfig.get_paths()["include"])')/Python.h" || { \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; \
+	  elif command -v sudo >/dev/null 2>&1; then SUDO=sudo; \
+	  else echo "the kernels need a C compiler and Python's headers: install them (Debian: apt-get install gcc python3-dev) and run make again" >&2; exit 1; fi; \
+	  if ! command -v apt-get >/dev/null 2>&1; then \
+	    echo "the kernels need a C compiler and Python's headers: install them with your system's package manager and run make again" >&2; exit 1; fi; \
+	  echo "installing Debian's gcc and python3-dev for the compiled kernels: $${SUDO:+sudo }apt-get install gcc python3-dev"; \
+	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc python3-dev >/dev/null; }
 
 # Debian's Chromium for the browser tests, installed only when missing: as root, or with
 # sudo when it is there; otherwise one line says what to install.
