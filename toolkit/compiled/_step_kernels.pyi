@@ -18,13 +18,16 @@ NOT_FINITE: int
 #: The first level is damped, λ² > 0 (the reference inverts the projected identity by SVD).
 DAMPED: int
 
-def plane_motion(
-    world_jacobian: np.ndarray, basis: np.ndarray, normal: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """(v, w): Bᵀ J_v (2, n) and n·J_ω (n,) of the (6, n) world joint Jacobian."""
+def planar_state(
+    world_jacobian: np.ndarray, basis: np.ndarray, normal: np.ndarray, tip_world: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(v, w, tip, J_tip, midpoints) of a state in one call.
 
-def revolute_midpoints(v: np.ndarray, w: np.ndarray, tip: np.ndarray) -> np.ndarray:
-    """(n, 2) link midpoints ½(o_j + o_{j+1}), o_j = w_j (−v₂, v₁) (revolute), o_n the tip."""
+    v (2, n) = Bᵀ J_v and w (n,) = n·J_ω of the (6, n) world joint Jacobian; the tip Bᵀ p_tip
+    (2,); its Jacobian (2, n), columns v_j + w_j (−p₂, p₁); the link midpoints (n, 2)
+    ½(o_j + o_{j+1}) with o_j = w_j (−v₂, v₁) and o_n the tip (meaningful for an
+    all-revolute chain only).
+    """
 
 def points_jacobians(
     v: np.ndarray, w: np.ndarray, points: np.ndarray, parents: np.ndarray
@@ -33,9 +36,6 @@ def points_jacobians(
 
     Reference: :func:`toolkit.kinematics.planar_jacobians.points_jacobians`.
     """
-
-def point_jacobian(v: np.ndarray, w: np.ndarray, point: np.ndarray) -> np.ndarray:
-    """(2, n) the Jacobian of a plane point moved by every joint (the tip) [m/rad]."""
 
 def thesis_contours(
     points: np.ndarray,

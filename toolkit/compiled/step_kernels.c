@@ -69,36 +69,6 @@ static void release(PyArrayObject *a, PyArrayObject *b, PyArrayObject *c, PyArra
 
 /* ---- planar kinematics ------------------------------------------------------------- */
 
-static PyObject *plane_motion(PyObject *self, PyObject *args) {
-    PyObject *oj, *ob, *on;
-    if (!PyArg_ParseTuple(args, "OOO", &oj, &ob, &on)) return NULL;
-    PyArrayObject *J = as_array(oj, NPY_DOUBLE, 2, "world_jacobian");
-    PyArrayObject *basis = J ? as_array(ob, NPY_DOUBLE, 2, "basis") : NULL;
-    PyArrayObject *normal = basis ? as_array(on, NPY_DOUBLE, 1, "normal") : NULL;
-    PyArrayObject *v = NULL, *w = NULL;
-    if (!normal || !has_size(J, 0, 6, "world_jacobian") || !has_size(basis, 0, 3, "basis") ||
-        !has_size(basis, 1, 2, "basis") || !has_size(normal, 0, 3, "normal")) goto fail;
-    npy_intp n = PyArray_DIM(J, 1);
-    npy_intp vd[2] = {2, n}, wd[1] = {n};
-    v = new_array(2, vd, 0);
-    w = new_array(1, wd, 0);
-    if (!v || !w) goto fail;
-    const double *j6 = D(J), *bs = D(basis), *nm = D(normal);
-    double *vv = D(v), *ww = D(w);
-    for (npy_intp j = 0; j < n; j++) {
-        for (int row = 0; row < 2; row++) {
-            vv[row * n + j] = bs[0 * 2 + row] * j6[0 * n + j] + bs[1 * 2 + row] * j6[1 * n + j] +
-                              bs[2 * 2 + row] * j6[2 * n + j];
-        }
-        ww[j] = nm[0] * j6[3 * n + j] + nm[1] * j6[4 * n + j] + nm[2] * j6[5 * n + j];
-    }
-    release(J, basis, normal, NULL, NULL, NULL, NULL, NULL);
-    return Py_BuildValue("NN", v, w);
-fail:
-    release(J, basis, normal, v, w, NULL, NULL, NULL);
-    return NULL;
-}
-
 /* (v, w) checked: v (2, n), w (n,); n returned through `size`. */
 static int motion(PyObject *ov, PyObject *ow, PyArrayObject **v, PyArrayObject **w,
                   npy_intp *size) {
@@ -107,38 +77,6 @@ static int motion(PyObject *ov, PyObject *ow, PyArrayObject **v, PyArrayObject *
     if (!*w) return 0;
     *size = PyArray_DIM(*w, 0);
     return has_size(*v, 0, 2, "v") && has_size(*v, 1, *size, "v");
-}
-
-static PyObject *revolute_midpoints(PyObject *self, PyObject *args) {
-    PyObject *ov, *ow, *ot;
-    if (!PyArg_ParseTuple(args, "OOO", &ov, &ow, &ot)) return NULL;
-    PyArrayObject *v = NULL, *w = NULL, *tip = NULL, *out = NULL;
-    npy_intp n;
-    if (!motion(ov, ow, &v, &w, &n)) goto fail;
-    tip = as_array(ot, NPY_DOUBLE, 1, "tip");
-    if (!tip || !has_size(tip, 0, 2, "tip")) goto fail;
-    npy_intp dims[2] = {n, 2};
-    out = new_array(2, dims, 0);
-    if (!out) goto fail;
-    const double *vv = D(v), *ww = D(w), *tp = D(tip);
-    double *o = D(out);
-    for (npy_intp j = 0; j < n; j++) {
-        double x0 = -ww[j] * vv[n + j], y0 = ww[j] * vv[j], x1, y1;
-        if (j + 1 < n) {
-            x1 = -ww[j + 1] * vv[n + j + 1];
-            y1 = ww[j + 1] * vv[j + 1];
-        } else {
-            x1 = tp[0];
-            y1 = tp[1];
-        }
-        o[2 * j] = 0.5 * (x0 + x1);
-        o[2 * j + 1] = 0.5 * (y0 + y1);
-    }
-    release(v, w, tip, NULL, NULL, NULL, NULL, NULL);
-    return (PyObject *)out;
-fail:
-    release(v, w, tip, out, NULL, NULL, NULL, NULL);
-    return NULL;
 }
 
 static PyObject *points_jacobians(PyObject *self, PyObject *args) {
@@ -173,27 +111,58 @@ fail:
     return NULL;
 }
 
-static PyObject *point_jacobian(PyObject *self, PyObject *args) {
-    PyObject *ov, *ow, *op;
-    if (!PyArg_ParseTuple(args, "OOO", &ov, &ow, &op)) return NULL;
-    PyArrayObject *v = NULL, *w = NULL, *point = NULL, *out = NULL;
-    npy_intp n;
-    if (!motion(ov, ow, &v, &w, &n)) goto fail;
-    point = as_array(op, NPY_DOUBLE, 1, "point");
-    if (!point || !has_size(point, 0, 2, "point")) goto fail;
-    npy_intp dims[2] = {2, n};
-    out = new_array(2, dims, 0);
-    if (!out) goto fail;
-    const double *vv = D(v), *ww = D(w), *p = D(point);
-    double *o = D(out);
-    for (npy_intp j = 0; j < n; j++) {
-        o[j] = vv[j] - p[1] * ww[j];
-        o[n + j] = vv[n + j] + p[0] * ww[j];
+/* (v, w, tip, J_tip, midpoints) of a state in one call: what plane_motion, point_jacobian
+ * and revolute_midpoints give, from the world joint Jacobian and the tip's world position. */
+static PyObject *planar_state(PyObject *self, PyObject *args) {
+    PyObject *oj, *ob, *on, *ot;
+    if (!PyArg_ParseTuple(args, "OOOO", &oj, &ob, &on, &ot)) return NULL;
+    PyArrayObject *J = as_array(oj, NPY_DOUBLE, 2, "world_jacobian");
+    PyArrayObject *basis = J ? as_array(ob, NPY_DOUBLE, 2, "basis") : NULL;
+    PyArrayObject *normal = basis ? as_array(on, NPY_DOUBLE, 1, "normal") : NULL;
+    PyArrayObject *tip_world = normal ? as_array(ot, NPY_DOUBLE, 1, "tip_world") : NULL;
+    PyArrayObject *v = NULL, *w = NULL, *tip = NULL, *jac = NULL, *mid = NULL;
+    if (!tip_world || !has_size(J, 0, 6, "world_jacobian") || !has_size(basis, 0, 3, "basis") ||
+        !has_size(basis, 1, 2, "basis") || !has_size(normal, 0, 3, "normal") ||
+        !has_size(tip_world, 0, 3, "tip_world")) goto fail;
+    npy_intp n = PyArray_DIM(J, 1);
+    npy_intp vd[2] = {2, n}, wd[1] = {n}, td[1] = {2}, md[2] = {n, 2};
+    v = new_array(2, vd, 0);
+    w = new_array(1, wd, 0);
+    tip = new_array(1, td, 0);
+    jac = new_array(2, vd, 0);
+    mid = new_array(2, md, 0);
+    if (!v || !w || !tip || !jac || !mid) goto fail;
+    const double *j6 = D(J), *bs = D(basis), *nm = D(normal), *tw = D(tip_world);
+    double *vv = D(v), *ww = D(w), *tp = D(tip), *jj = D(jac), *mm = D(mid);
+    for (int row = 0; row < 2; row++) {
+        tp[row] = bs[0 * 2 + row] * tw[0] + bs[1 * 2 + row] * tw[1] + bs[2 * 2 + row] * tw[2];
     }
-    release(v, w, point, NULL, NULL, NULL, NULL, NULL);
-    return (PyObject *)out;
+    for (npy_intp j = 0; j < n; j++) {
+        for (int row = 0; row < 2; row++) {
+            vv[row * n + j] = bs[0 * 2 + row] * j6[0 * n + j] + bs[1 * 2 + row] * j6[1 * n + j] +
+                              bs[2 * 2 + row] * j6[2 * n + j];
+        }
+        ww[j] = nm[0] * j6[3 * n + j] + nm[1] * j6[4 * n + j] + nm[2] * j6[5 * n + j];
+        jj[j] = vv[j] - tp[1] * ww[j];
+        jj[n + j] = vv[n + j] + tp[0] * ww[j];
+    }
+    for (npy_intp j = 0; j < n; j++) {
+        double x0 = -ww[j] * vv[n + j], y0 = ww[j] * vv[j], x1, y1;
+        if (j + 1 < n) {
+            x1 = -ww[j + 1] * vv[n + j + 1];
+            y1 = ww[j + 1] * vv[j + 1];
+        } else {
+            x1 = tp[0];
+            y1 = tp[1];
+        }
+        mm[2 * j] = 0.5 * (x0 + x1);
+        mm[2 * j + 1] = 0.5 * (y0 + y1);
+    }
+    release(J, basis, normal, tip_world, NULL, NULL, NULL, NULL);
+    return Py_BuildValue("NNNNN", v, w, tip, jac, mid);
 fail:
-    release(v, w, point, out, NULL, NULL, NULL, NULL);
+    release(J, basis, normal, tip_world, v, w, tip, jac);
+    Py_XDECREF(mid);
     return NULL;
 }
 
@@ -591,10 +560,8 @@ fail:
 /* ---- the module ----------------------------------------------------------------------- */
 
 static PyMethodDef methods[] = {
-    {"plane_motion", plane_motion, METH_VARARGS, "(v, w) of the world joint Jacobian."},
-    {"revolute_midpoints", revolute_midpoints, METH_VARARGS, "Midpoints from joint origins."},
+    {"planar_state", planar_state, METH_VARARGS, "(v, w, tip, J_tip, midpoints) at once."},
     {"points_jacobians", points_jacobians, METH_VARARGS, "(P, 2, n) plane point Jacobians."},
-    {"point_jacobian", point_jacobian, METH_VARARGS, "(2, n) Jacobian of the tip."},
     {"thesis_contours", thesis_contours, METH_VARARGS, "C_o and its gradient (5.15)."},
     {"thesis_gradient", thesis_gradient, METH_VARARGS, "dP_o/dtheta (5.12)."},
     {"distance_gradients", distance_gradients, METH_VARARGS, "dd/dq of coal pairs."},

@@ -157,7 +157,27 @@ class Configuration:
     @state_property
     def tip_position(self) -> np.ndarray:
         """r₁ = (x_tip, y_tip) of eq. (5.2) [m]."""
+        planar = self._planar_state
+        if planar is not None:
+            return planar[2]
         return self.frame_position(self.model.tip_frame_id)
+
+    @state_property
+    def _planar_state(
+        self,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """(v, w, tip, J₁, midpoints) of ``_step_kernels.planar_state``; None on the reference path.
+
+        One call from the world joint Jacobian and the tip frame's position: the joint
+        motion (:attr:`planar_joint_motion`), the tip, its Jacobian and the midpoints
+        ½(o_j + o_{j+1}) (used only where :attr:`midpoint_positions` has checked them).
+        """
+        kernels = compiled.kernels()
+        if kernels is None:
+            return None
+        plane = self.model.plane
+        tip = self.data.oMf[self.model.tip_frame_id].translation
+        return kernels.planar_state(self._world_jacobian, plane.basis, plane.normal, tip)
 
     @state_property
     def tip_angle(self) -> float:
@@ -188,11 +208,10 @@ class Configuration:
         joint Jacobian (½(o_j + o_{j+1}), o_n the tip: no frame is read per link), once it
         has been seen to equal the midpoint frames' positions at a state.
         """
-        kernels = compiled.kernels()
-        if kernels is None or self._origin_midpoints is False:
+        planar = self._planar_state
+        if planar is None or self._origin_midpoints is False:
             return self._midpoint_world @ self.model.plane.basis
-        v, w = self.planar_joint_motion
-        points = kernels.revolute_midpoints(v, w, self.tip_position)
+        points = planar[4]
         if self._origin_midpoints is None:
             frames = self._midpoint_world @ self.model.plane.basis
             scale = max(1.0, float(np.abs(frames).max(initial=0.0)))
@@ -242,17 +261,16 @@ class Configuration:
         Pinocchio's ``data.J``: the spatial velocity, at the world origin, of each joint's
         unit motion.
         """
-        return np.atleast_2d(np.array(self.data.J)).reshape(6, -1)
+        return np.array(self.data.J).reshape(6, -1)
 
     @state_property
     def planar_joint_motion(self) -> tuple[np.ndarray, np.ndarray]:
         """(v, w): Bᵀ J_v (2, n) and n·J_ω (n,) of the world joint Jacobian (compiled path)."""
-        kernels = compiled.kernels()
-        plane = self.model.plane
-        if kernels is None:
-            J = self._world_jacobian
-            return plane.to_plane(J[:3]), plane.normal @ J[3:]
-        return kernels.plane_motion(self._world_jacobian, plane.basis, plane.normal)
+        planar = self._planar_state
+        if planar is not None:
+            return planar[0], planar[1]
+        J, plane = self._world_jacobian, self.model.plane
+        return plane.to_plane(J[:3]), plane.normal @ J[3:]
 
     @state_property
     def midpoint_jacobians(self) -> np.ndarray:
@@ -278,11 +296,10 @@ class Configuration:
         On the compiled path from the world joint Jacobian and the tip position (every
         joint moves the tip: columns v_j + w_j (−p₂, p₁)), without Pinocchio's frame Jacobian.
         """
-        kernels = compiled.kernels()
-        if kernels is None:
+        planar = self._planar_state
+        if planar is None:
             return self.point_jacobian(self.model.tip_frame_id)
-        v, w = self.planar_joint_motion
-        return kernels.point_jacobian(v, w, self.tip_position)
+        return planar[3]
 
     @state_property
     def tip_jacobian_with_orientation(self) -> np.ndarray:
