@@ -24,30 +24,29 @@ format: setup
 	$(BIN)/ruff format toolkit tests
 	$(BIN)/ruff check --fix toolkit tests
 
-# A C compiler and Python's headers for the control step's kernels (toolkit/compiled/
-# step_kernels.c, built by pip through setup.py), installed only when missing, as `browser`
-# installs Chromium: as root, or with sudo; otherwise one line says what to install.
-compiler:
-	@command -v cc >/dev/null 2>&1 && test -f "$$($(PYTHON) -c 'import sysconfig; print(sysconfig.get_paths()["include"])')/Python.h" || { \
+# $(call debian_packages,WHAT,PACKAGES,CHECK): when the shell test CHECK fails, install the
+# Debian PACKAGES WHAT needs with apt-get, as root or with sudo; without either (or without
+# apt-get) one line says what to install.
+define debian_packages
+	@$(3) || { \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=; \
 	  elif command -v sudo >/dev/null 2>&1; then SUDO=sudo; \
-	  else echo "the kernels need a C compiler and Python's headers: install them (Debian: apt-get install gcc python3-dev) and run make again" >&2; exit 1; fi; \
+	  else echo "$(1) need $(2): install them (Debian: apt-get install $(2)) and run make again" >&2; exit 1; fi; \
 	  if ! command -v apt-get >/dev/null 2>&1; then \
-	    echo "the kernels need a C compiler and Python's headers: install them with your system's package manager and run make again" >&2; exit 1; fi; \
-	  echo "installing Debian's gcc and python3-dev for the compiled kernels: $${SUDO:+sudo }apt-get install gcc python3-dev"; \
-	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc python3-dev >/dev/null; }
+	    echo "$(1) need $(2): install them with your system's package manager and run make again" >&2; exit 1; fi; \
+	  echo "installing Debian's $(2) for $(1): $${SUDO:+sudo }apt-get install $(2)"; \
+	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(2) >/dev/null; }
+endef
 
-# Debian's Chromium for the browser tests, installed only when missing: as root, or with
-# sudo when it is there; otherwise one line says what to install.
+# A C compiler and Python's headers for the control step's kernels (toolkit/compiled/
+# step_kernels.c, built by pip through setup.py), installed only when missing.
+PYTHON_HEADERS = "$$($(PYTHON) -c 'import sysconfig; print(sysconfig.get_paths()["include"])')/Python.h"
+compiler:
+	$(call debian_packages,the compiled kernels,gcc python3-dev,command -v cc >/dev/null 2>&1 && test -f $(PYTHON_HEADERS))
+
+# Debian's Chromium for the browser tests, installed only when missing.
 browser:
-	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ]; then SUDO=; \
-	  elif command -v sudo >/dev/null 2>&1; then SUDO=sudo; \
-	  else echo "the browser tests need Chromium: install it (Debian: apt-get install chromium) and run make again" >&2; exit 1; fi; \
-	  if ! command -v apt-get >/dev/null 2>&1; then \
-	    echo "the browser tests need Chromium: install it with your system's package manager (command chromium) and run make again" >&2; exit 1; fi; \
-	  echo "installing Debian's chromium for the browser tests: $${SUDO:+sudo }apt-get install chromium"; \
-	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+	$(call debian_packages,the browser tests,chromium,command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1)
 
 # The suite on two processes (pytest-xdist, `-n 2`, also pytest's default in pyproject.toml):
 # the machine it is written for has two cores and the longest tests are single-threaded.

@@ -233,6 +233,9 @@ def test_bench_json(capsys: pytest.CaptureFixture[str]) -> None:
         "eval_us",
         "kernel_us",
         "ratio",
+        "reference_us",
+        "reference_ratio",
+        "speedup",
     }
     assert {(r["arm"], r["dof"], r["level"], r["potential"]) for r in rows} == {
         (a, n, level, p)

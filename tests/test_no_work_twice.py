@@ -9,8 +9,21 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from toolkit import compiled
 from toolkit.bench.evaluation import _controller, arm_model, build_controller
 from toolkit.potentials import ThesisObstaclePotential
+
+#: The compiled path forms the tip Jacobian from the joint Jacobians; the numpy reference
+#: asks Pinocchio for the tip frame's.
+PATHS = ("compiled", "reference")
+
+
+def _on(path: str):  # type: ignore[no-untyped-def]
+    """A context for ``path``: the compiled kernels (the default) or the numpy reference."""
+    from contextlib import nullcontext
+
+    return nullcontext() if path == "compiled" else compiled.reference_path()
+
 
 KERNELS = (
     "forwardKinematics",
@@ -42,26 +55,28 @@ def _count(monkeypatch: pytest.MonkeyPatch, evaluate) -> Counter[str]:
     return calls
 
 
-def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("path", PATHS)
+def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch, path: str) -> None:
     controller = _controller("arm4", 3)
     q, qd = np.array([-1.2, 0.5, -0.4, 0.8]), np.full(4, 0.1)  # clear of every obstacle
-    controller.evaluate(0.3, q, qd)  # warm up
-    calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q, qd))
+    with _on(path):
+        controller.evaluate(0.3, q, qd)  # warm up
+        calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q, qd))
     once = {
         "forwardKinematics",
         "computeJointJacobians",
         "updateFramePlacements",
-        "getFrameJacobian",
         "getFrameClassicalAcceleration",
         "aba",
         "updateGeometryPlacements",
         "computeDistances",
-    }
+    } | ({"getFrameJacobian"} if path == "reference" else set())
     assert dict(calls) == dict.fromkeys(once, 1)
 
 
+@pytest.mark.parametrize("path", PATHS)
 def test_velocity_level_thesis_potential_needs_kinematics_only(
-    monkeypatch: pytest.MonkeyPatch,
+    monkeypatch: pytest.MonkeyPatch, path: str
 ) -> None:
     model = arm_model("arm7")
     controller = build_controller(model, "velocity", "thesis")
@@ -69,21 +84,21 @@ def test_velocity_level_thesis_potential_needs_kinematics_only(
         p for p in controller.tasks[1].potentials if isinstance(p, ThesisObstaclePotential)
     )  # type: ignore[attr-defined]
     q = np.radians([170.0, 0.0, -160.0, -10.0, 0.0, -20.0, 30.0])
-    controller.evaluate(0.3, q)
     contours = Counter[str]()
-    original = potential._evaluate
+    original = potential._compute
 
     def counting(points):
         contours["evaluate"] += 1
         return original(points)
 
-    monkeypatch.setattr(potential, "_evaluate", counting)
-    calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q))
+    with _on(path):
+        controller.evaluate(0.3, q)
+        monkeypatch.setattr(potential, "_compute", counting)
+        calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q))
     once = {
         "forwardKinematics",
         "computeJointJacobians",
         "updateFramePlacements",
-        "getFrameJacobian",
-    }
+    } | ({"getFrameJacobian"} if path == "reference" else set())
     assert dict(calls) == dict.fromkeys(once, 1)
     assert contours["evaluate"] == 1  # the domain check and the gradient share the contours

@@ -111,8 +111,9 @@ fail:
     return NULL;
 }
 
-/* (v, w, tip, J_tip, midpoints) of a state in one call: what plane_motion, point_jacobian
- * and revolute_midpoints give, from the world joint Jacobian and the tip's world position. */
+/* (v, w, tip, J_tip, midpoints) of a state in one call, from the world joint Jacobian and the
+ * tip's world position: the in-plane joint motion, the tip in plane coordinates, its Jacobian
+ * (every joint moves it) and the link midpoints from the joint origins o_j = w_j (-v2, v1). */
 static PyObject *planar_state(PyObject *self, PyObject *args) {
     PyObject *oj, *ob, *on, *ot;
     if (!PyArg_ParseTuple(args, "OOOO", &oj, &ob, &on, &ot)) return NULL;

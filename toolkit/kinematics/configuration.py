@@ -490,9 +490,9 @@ class Configuration:
         if self.scene is None:
             raise InputError("this configuration has no collision scene (pass scene=...)")
         memo = self._memo
-        near = memo.get(_NEAR)
-        if near is None or near.within != within:  # type: ignore[attr-defined]
-            near = memo[_NEAR] = self.scene.near(self.data, within)
+        near = memo.get((_NEAR, within))
+        if near is None:
+            near = memo[(_NEAR, within)] = memo[_NEAR] = self.scene.near(self.data, within)
         return near  # type: ignore[return-value]
 
     # --- dynamics ------------------------------------------------------------------
@@ -532,7 +532,8 @@ class Configuration:
         return np.array(qdd, dtype=float).reshape(-1)
 
 
-#: The memo key of the last :meth:`Configuration.near_distances`.
+#: The memo key of the last :meth:`Configuration.near_distances` (and, with the distance, of
+#: each one).
 _NEAR = ("configuration", "near_distances")
 
 #: Every per-state quantity (what :meth:`Configuration.update` may have to clear).
