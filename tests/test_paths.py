@@ -45,6 +45,33 @@ def test_velocity_and_acceleration_are_the_derivatives_of_position(law: str) -> 
             assert_jacobian(lambda s, f=velocity: f(s[0]), path.acceleration(t)[:, None], x, 1e-6)
 
 
+class _OwnPath:
+    """A path of a user's own: the three methods of the protocol, no ``sample``."""
+
+    start, end, duration = np.zeros(2), np.ones(2), 1.0
+
+    def position(self, t: float) -> np.ndarray:
+        return np.array([t, t * t])
+
+    def velocity(self, t: float) -> np.ndarray:
+        return np.array([1.0, 2.0 * t])
+
+    def acceleration(self, t: float) -> np.ndarray:
+        return np.array([0.0, 2.0])
+
+
+@pytest.mark.parametrize("law", TIMING_LAWS)
+def test_one_sample_equals_the_three_methods(law: str) -> None:
+    from toolkit.trajectories.base import sample
+
+    for path in [*_paths(law), _OwnPath()]:
+        for t in (-0.5, 0.0, 0.37, 1.0, 1.46, 2.0, 2.5):
+            r, rd, rdd = sample(path, t)
+            np.testing.assert_array_equal(r, path.position(t))
+            np.testing.assert_array_equal(rd, path.velocity(t))
+            np.testing.assert_array_equal(rdd, path.acceleration(t))
+
+
 @pytest.mark.parametrize("law", TIMING_LAWS)
 def test_timing_laws_run_from_rest_to_rest(law: str) -> None:
     assert timing(0.0, 3.0, law)[0] == 0.0 and timing(3.0, 3.0, law)[0] == pytest.approx(1.0)

@@ -104,6 +104,22 @@ def two_level_exact(
     pseudoinverse. Reference: :meth:`toolkit.solver.PrioritySolver.solve`.
     """
 
+def tracking_acceleration(
+    r: np.ndarray,
+    rd: np.ndarray,
+    rdd: np.ndarray,
+    tip: np.ndarray,
+    J: np.ndarray,
+    qd: np.ndarray,
+    jdot_qdot: np.ndarray,
+    c1: float,
+    c2: float,
+) -> np.ndarray:
+    """h₁ = r̈_d − J̇₁θ̇ + c₁(ṙ_d − J₁θ̇) + c₂(r_d − r) of (5.6), with r̈_d.
+
+    Reference: ``TipPositionTask.acceleration_target``.
+    """
+
 def revolute_manipulability(
     J: np.ndarray, v: np.ndarray, w: np.ndarray, tip: np.ndarray
 ) -> tuple[bool, float, np.ndarray]:

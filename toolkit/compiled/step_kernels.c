@@ -465,6 +465,44 @@ fail:
     return NULL;
 }
 
+/* ---- the tip task's acceleration target (5.6) ------------------------------------------ */
+
+static PyObject *tracking_acceleration(PyObject *self, PyObject *args) {
+    PyObject *or, *ord, *ordd, *otip, *oj, *oqd, *ojdq;
+    double c1, c2;
+    if (!PyArg_ParseTuple(args, "OOOOOOOdd", &or, &ord, &ordd, &otip, &oj, &oqd, &ojdq, &c1, &c2))
+        return NULL;
+    PyArrayObject *r = as_array(or, NPY_DOUBLE, 1, "r");
+    PyArrayObject *rd = r ? as_array(ord, NPY_DOUBLE, 1, "rd") : NULL;
+    PyArrayObject *rdd = rd ? as_array(ordd, NPY_DOUBLE, 1, "rdd") : NULL;
+    PyArrayObject *tip = rdd ? as_array(otip, NPY_DOUBLE, 1, "tip") : NULL;
+    PyArrayObject *J = tip ? as_array(oj, NPY_DOUBLE, 2, "J") : NULL;
+    PyArrayObject *qd = J ? as_array(oqd, NPY_DOUBLE, 1, "qd") : NULL;
+    PyArrayObject *jdq = qd ? as_array(ojdq, NPY_DOUBLE, 1, "jdot_qdot") : NULL;
+    PyArrayObject *out = NULL;
+    if (!jdq) goto fail;
+    npy_intp m = PyArray_DIM(r, 0), n = PyArray_DIM(qd, 0);
+    if (!has_size(rd, 0, m, "rd") || !has_size(rdd, 0, m, "rdd") || !has_size(tip, 0, m, "tip") ||
+        !has_size(J, 0, m, "J") || !has_size(J, 1, n, "J") || !has_size(jdq, 0, m, "jdot_qdot"))
+        goto fail;
+    npy_intp dims[1] = {m};
+    out = new_array(1, dims, 0);
+    if (!out) goto fail;
+    const double *pr = D(r), *prd = D(rd), *prdd = D(rdd), *pt = D(tip), *pj = D(J);
+    const double *pqd = D(qd), *pjdq = D(jdq);
+    double *o = D(out);
+    for (npy_intp a = 0; a < m; a++) {
+        double velocity = 0.0;
+        for (npy_intp j = 0; j < n; j++) velocity += pj[a * n + j] * pqd[j];
+        o[a] = prdd[a] - pjdq[a] + c1 * (prd[a] - velocity) + c2 * (pr[a] - pt[a]);
+    }
+    release(r, rd, rdd, tip, J, qd, jdq, NULL);
+    return (PyObject *)out;
+fail:
+    release(r, rd, rdd, tip, J, qd, jdq, out);
+    return NULL;
+}
+
 /* ---- Yoshikawa's manipulability (5.16) and the joint-limit barrier (5.13) -------------- */
 
 static PyObject *revolute_manipulability(PyObject *self, PyObject *args) {
@@ -568,6 +606,7 @@ static PyMethodDef methods[] = {
     {"distance_gradients", distance_gradients, METH_VARARGS, "dd/dq of coal pairs."},
     {"pair_checks", pair_checks, METH_VARARGS, "Plausibility of coal's answers."},
     {"two_level_exact", two_level_exact, METH_VARARGS, "The two-level exact solve."},
+    {"tracking_acceleration", tracking_acceleration, METH_VARARGS, "h1 of (5.6)."},
     {"revolute_manipulability", revolute_manipulability, METH_VARARGS, "w and dw/dq."},
     {"joint_limit_gradient", joint_limit_gradient, METH_VARARGS, "dP_J/dtheta (5.13)."},
     {NULL, NULL, 0, NULL},

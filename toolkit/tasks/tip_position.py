@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from toolkit import compiled
 from toolkit.errors import InputError
-from toolkit.trajectories.base import Path
+from toolkit.trajectories.base import Path, sample
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -60,10 +61,31 @@ class TipPositionTask:
 
     def velocity_target(self, state: Configuration, t: float) -> np.ndarray:
         """ṙ_d + K e."""
+        if compiled.kernels() is not None:
+            r, rd, _ = sample(self.trajectory, t)
+            return rd + self.gain * (r - state.tip_position)
         return self.trajectory.velocity(t) + self.gain * self.error(state, t)
 
     def acceleration_target(self, state: Configuration, t: float) -> np.ndarray:
-        """h₁ = r̈_d − J̇₁θ̇ + c₁ė + c₂e (5.6, with r̈_d)."""
+        """h₁ = r̈_d − J̇₁θ̇ + c₁ė + c₂e (5.6, with r̈_d).
+
+        On the compiled path from one sample of the path and
+        ``_step_kernels.tracking_acceleration``.
+        """
+        kernels = compiled.kernels()
+        if kernels is not None:
+            r, rd, rdd = sample(self.trajectory, t)
+            return kernels.tracking_acceleration(
+                r,
+                rd,
+                rdd,
+                state.tip_position,
+                state.tip_jacobian,
+                state.qd,
+                state.tip_jdot_qdot,
+                self.c1,
+                self.c2,
+            )
         return (
             self.trajectory.acceleration(t)
             - state.tip_jdot_qdot

@@ -26,6 +26,7 @@ import numpy.typing as npt
 from scipy.interpolate import CubicSpline
 
 from toolkit.errors import InputError
+from toolkit.trajectories.base import Sample, SampledPath
 from toolkit.trajectories.timing import Law, check_timing, timing
 
 
@@ -49,7 +50,7 @@ def _frozen(value: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class CircularArc:
+class CircularArc(SampledPath):
     """An arc of radius ρ about ``center`` from angle φ₀ to φ₁ [rad] (φ₁ < φ₀: clockwise).
 
     Attributes:
@@ -92,26 +93,15 @@ class CircularArc:
         rho = self.radius
         return self.center + rho * radial, rho * span * tangent, -rho * span**2 * radial
 
-    def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample(self, t: float) -> Sample:
+        """(r_d, ṙ_d, r̈_d) at time t (one timing law evaluation)."""
         s, ds, dds = timing(t, self.duration, self.profile)
         c, dc, ddc = self._curve(s)
         return c, dc * ds, ddc * ds * ds + dc * dds
 
-    def position(self, t: float) -> np.ndarray:
-        """r_d(t) [m]."""
-        return self._state(t)[0]
-
-    def velocity(self, t: float) -> np.ndarray:
-        """ṙ_d(t) [m per time unit]."""
-        return self._state(t)[1]
-
-    def acceleration(self, t: float) -> np.ndarray:
-        """r̈_d(t) [m per time unit²]."""
-        return self._state(t)[2]
-
 
 @dataclass(frozen=True)
-class Polyline:
+class Polyline(SampledPath):
     """Straight segments through ``waypoints``, each rest to rest (stops at the corners).
 
     Segment k takes the share ℓ_k / Σℓ of T (ℓ_k its length).
@@ -139,28 +129,17 @@ class Polyline:
         object.__setattr__(self, "start", _frozen(points[0]))
         object.__setattr__(self, "end", _frozen(points[-1]))
 
-    def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample(self, t: float) -> Sample:
+        """(r_d, ṙ_d, r̈_d) at time t (one timing law evaluation)."""
         times = self._times
         k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
         a, b = self.waypoints[k], self.waypoints[k + 1]
         s, ds, dds = timing(t - times[k], times[k + 1] - times[k], self.profile)
         return a + (b - a) * s, (b - a) * ds, (b - a) * dds
 
-    def position(self, t: float) -> np.ndarray:
-        """r_d(t) [m]."""
-        return self._state(t)[0]
-
-    def velocity(self, t: float) -> np.ndarray:
-        """ṙ_d(t) [m per time unit]."""
-        return self._state(t)[1]
-
-    def acceleration(self, t: float) -> np.ndarray:
-        """r̈_d(t) [m per time unit²]."""
-        return self._state(t)[2]
-
 
 @dataclass(frozen=True)
-class Spline:
+class Spline(SampledPath):
     """A natural cubic spline through ``waypoints`` (chord-length parameter s ∈ [0, 1]).
 
     Attributes:
@@ -186,20 +165,9 @@ class Spline:
         object.__setattr__(self, "start", _frozen(points[0]))
         object.__setattr__(self, "end", _frozen(points[-1]))
 
-    def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample(self, t: float) -> Sample:
+        """(r_d, ṙ_d, r̈_d) at time t (one timing law evaluation)."""
         s, ds, dds = timing(t, self.duration, self.profile)
         spline = self._spline
         c, dc, ddc = spline(s), spline(s, 1), spline(s, 2)
         return np.asarray(c), dc * ds, ddc * ds * ds + dc * dds
-
-    def position(self, t: float) -> np.ndarray:
-        """r_d(t) [m]."""
-        return self._state(t)[0]
-
-    def velocity(self, t: float) -> np.ndarray:
-        """ṙ_d(t) [m per time unit]."""
-        return self._state(t)[1]
-
-    def acceleration(self, t: float) -> np.ndarray:
-        """r̈_d(t) [m per time unit²]."""
-        return self._state(t)[2]

@@ -20,11 +20,12 @@ import numpy as np
 import numpy.typing as npt
 
 from toolkit.errors import InputError
+from toolkit.trajectories.base import Sample, SampledPath
 from toolkit.trajectories.timing import check_timing, timing
 
 
 @dataclass(frozen=True)
-class StraightLine:
+class StraightLine(SampledPath):
     """A straight line from ``start`` to ``end`` in ``duration``.
 
     Attributes:
@@ -54,20 +55,16 @@ class StraightLine:
         """s, ds/dt, d²s/dt² at time t."""
         return timing(t, self.duration, self.profile)
 
+    def sample(self, t: float) -> Sample:
+        """(r_d, ṙ_d, r̈_d) at time t (one timing law evaluation)."""
+        s, ds, dds = self._shape(t)
+        span = self.end - self.start
+        return self.start + span * s, span * ds, span * dds
+
     def position(self, t: float) -> np.ndarray:
         """r_d(t) [m]."""
         s, _, _ = self._shape(t)
         return self.start + (self.end - self.start) * s
-
-    def velocity(self, t: float) -> np.ndarray:
-        """ṙ_d(t) [m per time unit]."""
-        _, ds, _ = self._shape(t)
-        return (self.end - self.start) * ds
-
-    def acceleration(self, t: float) -> np.ndarray:
-        """r̈_d(t) [m per time unit²]."""
-        _, _, dds = self._shape(t)
-        return (self.end - self.start) * dds
 
 
 def straight_line(
