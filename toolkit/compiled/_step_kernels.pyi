@@ -61,9 +61,10 @@ def thesis_gradient(
     w: np.ndarray,
     points: np.ndarray,
     parents: np.ndarray,
-) -> np.ndarray:
-    """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} (5.12) [J/rad].
+) -> tuple[bool, np.ndarray]:
+    """(inside, ∂P_o/∂θ) with ∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} (5.12) [J/rad].
 
+    ``inside`` is False (and the gradient zero) when some C_o ≤ 1, outside the domain.
     Reference: ``ThesisObstaclePotential.gradient``.
     """
 

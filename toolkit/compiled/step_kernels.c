@@ -260,6 +260,12 @@ static PyObject *thesis_gradient(PyObject *self, PyObject *args) {
     const double *val = D(values), *g = D(grads), *vv = D(v), *ww = D(w), *p = D(points);
     const npy_int64 *par = I(parents);
     double *o = D(out);
+    for (npy_intp k = 0; k < count * O; k++) {
+        if (!(val[k] > 1.0)) { /* a midpoint on or inside a contour: outside the domain */
+            release(v, w, values, grads, points, parents, NULL, NULL);
+            return Py_BuildValue("ON", Py_False, out);
+        }
+    }
     for (npy_intp i = 0; i < count; i++) {
         double fx = 0.0, fy = 0.0;
         for (npy_intp k = 0; k < O; k++) {
@@ -274,7 +280,7 @@ static PyObject *thesis_gradient(PyObject *self, PyObject *args) {
         }
     }
     release(v, w, values, grads, points, parents, NULL, NULL);
-    return (PyObject *)out;
+    return Py_BuildValue("ON", Py_True, out);
 fail:
     release(v, w, values, grads, points, parents, out, NULL);
     return NULL;

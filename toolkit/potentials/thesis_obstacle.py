@@ -184,15 +184,16 @@ class ThesisObstaclePotential:
         return self.gain * float(np.sum(1.0 / (self.contours(state) - 1.0)))
 
     def gradient(self, state: Configuration) -> np.ndarray:
-        """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} [J/rad]."""
-        require_domain(self, state)
-        values, gradients = self._contours(state)
-        if values.size == 0:
-            return np.zeros(state.model.dof)
+        """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} [J/rad].
+
+        On the compiled path by ``_step_kernels.thesis_gradient``, which also checks the
+        domain (every C_o > 1); outside it the reference below raises.
+        """
         kernels = compiled.kernels()
-        if kernels is not None:
+        if kernels is not None and self.obstacles:
+            values, gradients = self._contours(state)
             v, w = state.planar_joint_motion
-            return kernels.thesis_gradient(
+            inside, gradient = kernels.thesis_gradient(
                 values,
                 gradients,
                 self.gain,
@@ -201,5 +202,11 @@ class ThesisObstaclePotential:
                 state.midpoint_positions,
                 state.midpoint_joints,
             )
+            if inside:
+                return gradient
+        require_domain(self, state)
+        values, gradients = self._contours(state)
+        if values.size == 0:
+            return np.zeros(state.model.dof)
         forces = np.einsum("po,pok->pk", self.gain / (values - 1.0) ** 2, gradients)
         return -np.einsum("pk,pkn->n", forces, state.midpoint_jacobians)
