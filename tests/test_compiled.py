@@ -303,3 +303,35 @@ def test_an_update_drops_every_quantity_of_the_state_before() -> None:
             assert expected is None, name
         else:
             _close(value, expected, name)
+
+
+def test_the_checked_copy_of_a_state_vector_equals_the_reference() -> None:
+    from toolkit.errors import ConfigurationError
+    from toolkit.kinematics.state_cache import MAX_STATE, state_vector
+
+    strided = np.arange(10.0)[::2]
+    cases = [
+        np.array([0.1, -0.2, 0.3]),
+        strided[:3],
+        np.array([1, 2, 3]),  # integers: the general path converts them
+        [0.1, 0.2, 0.3],
+        np.array([MAX_STATE, -MAX_STATE, 0.0]),
+        np.array([np.nan, 0.0, 0.0]),
+        np.array([np.inf, 0.0, 0.0]),
+        np.array([2 * MAX_STATE, 0.0, 0.0]),
+        np.array([0.1, 0.2]),
+        np.zeros((3, 1)),
+    ]
+    for values in cases:
+        try:
+            fast = state_vector(values, 3, "q")
+        except ConfigurationError as error:
+            with compiled.reference_path(), pytest.raises(ConfigurationError) as reference:
+                state_vector(values, 3, "q")
+            assert str(error) == str(reference.value)
+            continue
+        with compiled.reference_path():
+            reference = state_vector(values, 3, "q")
+        np.testing.assert_array_equal(fast, reference)
+        assert not fast.flags.writeable
+        assert fast is not values and not np.shares_memory(fast, np.asarray(values))

@@ -18,6 +18,14 @@ NOT_FINITE: int
 #: The first level is damped, λ² > 0 (the reference inverts the projected identity by SVD).
 DAMPED: int
 
+def checked_copy(values: object, n: int, bound: float) -> np.ndarray | None:
+    """A new read-only copy of a float64 vector of ``n`` entries, each within ±``bound``.
+
+    None for anything else (another type, shape or dtype, a non-finite or larger entry): the
+    caller's general path converts it or says what is wrong. Reference:
+    :func:`toolkit.kinematics.state_cache.state_vector`.
+    """
+
 def planar_state(
     world_jacobian: np.ndarray, basis: np.ndarray, normal: np.ndarray, tip_world: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -67,6 +67,37 @@ static void release(PyArrayObject *a, PyArrayObject *b, PyArrayObject *c, PyArra
     Py_XDECREF(e); Py_XDECREF(f); Py_XDECREF(g); Py_XDECREF(h);
 }
 
+/* ---- the state vectors -------------------------------------------------------------- */
+
+/* A read-only copy of a float64 vector of n entries each finite and within +-bound, or None
+ * (anything else: the caller's general path converts it or says what is wrong). */
+static PyObject *checked_copy(PyObject *self, PyObject *args) {
+    PyObject *object;
+    Py_ssize_t n;
+    double bound;
+    if (!PyArg_ParseTuple(args, "Ond", &object, &n, &bound)) return NULL;
+    if (!PyArray_Check(object)) Py_RETURN_NONE;
+    PyArrayObject *given = (PyArrayObject *)object;
+    if (PyArray_TYPE(given) != NPY_DOUBLE || PyArray_NDIM(given) != 1 ||
+        PyArray_DIM(given, 0) != n) Py_RETURN_NONE;
+    npy_intp dims[1] = {n};
+    PyArrayObject *out = new_array(1, dims, 0);
+    if (!out) return NULL;
+    double *o = D(out);
+    const char *data = PyArray_BYTES(given);
+    npy_intp stride = PyArray_STRIDE(given, 0);
+    for (npy_intp i = 0; i < n; i++) {
+        double value = *(const double *)(data + i * stride);
+        if (!(fabs(value) <= bound)) { /* NaN fails too */
+            Py_DECREF(out);
+            Py_RETURN_NONE;
+        }
+        o[i] = value;
+    }
+    PyArray_CLEARFLAGS(out, NPY_ARRAY_WRITEABLE);
+    return (PyObject *)out;
+}
+
 /* ---- planar kinematics ------------------------------------------------------------- */
 
 /* (v, w) checked: v (2, n), w (n,); n returned through `size`. */
@@ -605,6 +636,7 @@ fail:
 /* ---- the module ----------------------------------------------------------------------- */
 
 static PyMethodDef methods[] = {
+    {"checked_copy", checked_copy, METH_VARARGS, "A read-only checked copy of a state vector."},
     {"planar_state", planar_state, METH_VARARGS, "(v, w, tip, J_tip, midpoints) at once."},
     {"points_jacobians", points_jacobians, METH_VARARGS, "(P, 2, n) plane point Jacobians."},
     {"thesis_contours", thesis_contours, METH_VARARGS, "C_o and its gradient (5.15)."},

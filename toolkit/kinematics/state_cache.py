@@ -13,6 +13,7 @@ from typing import TypeVar
 import numpy as np
 import numpy.typing as npt
 
+from toolkit import compiled
 from toolkit.errors import ConfigurationError
 
 _T = TypeVar("_T")
@@ -81,6 +82,11 @@ def state_vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
     """
     if values is None:
         return np.zeros(n)
+    kernels = compiled.kernels()
+    if kernels is not None:
+        copy = kernels.checked_copy(values, n, MAX_STATE)
+        if copy is not None:
+            return copy
     try:
         array = np.array(values, dtype=float).reshape(-1)
     except (TypeError, ValueError):
