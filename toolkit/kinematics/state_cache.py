@@ -22,7 +22,6 @@ _T = TypeVar("_T")
 #: :data:`~toolkit.model.xml_numbers.MAX_LENGTH`): with the URDF's largest masses and
 #: lengths every entry of M(q) and c(q, q̇) stays finite (about 1e36 at most).
 MAX_STATE = 1.0e6
-_MAX_SQUARED = MAX_STATE * MAX_STATE
 
 
 #: The instance attribute (a list) where a :class:`state_property` notes each name it
@@ -93,11 +92,6 @@ def state_vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
         raise ConfigurationError(f"{what} must be {n} numbers, got {values!r}") from None
     if array.shape != (n,):
         raise ConfigurationError(f"{what} has {array.size} entries, expected {n} (one per joint)")
-    # Σ x² ≤ MAX_STATE² bounds every |x_i| (and is False for NaN): one product for the
-    # common case, the entry-wise maximum only to name the offending one.
-    if float(array @ array) <= _MAX_SQUARED:
-        array.setflags(write=False)
-        return array
     top = float(np.max(np.abs(array))) if n else 0.0
     if not top <= MAX_STATE:  # NaN compares false
         if not np.isfinite(array).all():
