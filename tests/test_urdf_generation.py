@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import io
 import math
+import re
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
 import yourdfpy
 
 import toolkit
-from toolkit.description import PRESETS, arm_urdf_string, planar_arm
+from toolkit.description import PRESETS, arm_robot, arm_urdf_string, planar_arm
 from toolkit.errors import InputError
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
@@ -56,6 +58,26 @@ def test_any_number_of_links(n: int) -> None:
         state.mass_matrix[last, last], spec.link_masses[last] * spec.link_lengths[last] ** 2 / 3
     )
     assert parsed.validate()
+
+
+def _yourdfpy_text(spec) -> str:
+    """The ``<robot>`` text yourdfpy writes for ``spec``, indented as the writer indents."""
+    root = ElementTree.fromstring(arm_robot(spec).write_xml_string())
+    ElementTree.indent(root, space="  ")
+    return re.sub(r"(?<![\w.])-0\.0(?![\d])", "0.0", ElementTree.tostring(root, "unicode"))
+
+
+@pytest.mark.parametrize("case", [*sorted(PRESETS), 1, 2, 5, 12])
+def test_writer_writes_what_yourdfpy_writes(case: str | int) -> None:
+    """The project's own XML writer and yourdfpy's object model give the same document."""
+    if isinstance(case, str):
+        spec = PRESETS[case]
+    else:
+        rng = np.random.default_rng(case)
+        spec = planar_arm(f"arm{case}", rng.uniform(0.1, 1.0, case), rng.uniform(0.5, 10.0, case))
+    text = arm_urdf_string(spec)
+    body = text.split("\n", 2)[2]  # after the XML declaration and the comment
+    assert body == _yourdfpy_text(spec) + "\n"
 
 
 def test_yourdfpy_reads_back_the_generated_file() -> None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
@@ -41,6 +40,8 @@ def maximum_manipulability(
         return -state.manipulability, -state.manipulability_gradient
 
     best = ManipulabilityMaximum(0.0, model.neutral())
+    from scipy.optimize import minimize  # a third of a second: when used
+
     for _ in range(max(starts, 1)):
         q0 = np.array([rng.uniform(lo, hi) for lo, hi in bounds])
         solution = minimize(objective, q0, jac=True, method="L-BFGS-B", bounds=bounds)
@@ -88,6 +89,8 @@ def maximum_manipulability_at(
 
     best: ManipulabilityMaximum | None = None
     constraint = {"type": "eq", "fun": residual, "jac": residual_jacobian}
+    from scipy.optimize import minimize  # a third of a second: when used
+
     for _ in range(max(starts, 1)):
         q0 = np.array([rng.uniform(lo, hi) for lo, hi in bounds])
         solution = minimize(

@@ -1,8 +1,12 @@
-"""Write the URDF of a planar serial arm from an :class:`ArmSpec`, with yourdfpy (no xacro).
+"""Write the URDF of a planar serial arm from an :class:`ArmSpec` (no xacro, no yourdfpy).
 
 The chain is ``base -> joint1 -> link1 -> ... -> joint<n> -> link<n> -> tip_joint -> tip``:
 revolute joints about z, joint i+1 at x = l_i in link i's frame, a fixed joint to the
 ``tip`` link at the distal end of the last link.
+
+:func:`arm_urdf_string` writes the XML with the standard library's ElementTree: the elements,
+attributes and numbers yourdfpy would write for the same model (:func:`arm_robot`, kept for
+callers that want the object model; yourdfpy, which imports trimesh, is loaded only there).
 """
 
 from __future__ import annotations
@@ -10,20 +14,102 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.etree import ElementTree
+from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
-import yourdfpy
-from yourdfpy import urdf as ud
 
 from toolkit.description.arm_spec import ArmSpec
 from toolkit.errors import InputError
 from toolkit.io_utils import write_text_atomic
 
+if TYPE_CHECKING:
+    import yourdfpy
+    from yourdfpy import urdf as ud
+
 #: Colour of the links in every viewer (RGBA in [0, 1]).
 LINK_RGBA = (0.90, 0.45, 0.10, 1.0)
 #: Colour of the joint discs.
 JOINT_RGBA = (0.15, 0.15, 0.15, 1.0)
+#: Roll, pitch, yaw [rad] that turn a URDF cylinder (along z) onto the link's x axis.
+_CYLINDER_RPY = (0.0, math.pi / 2.0, 0.0)
+_NO_RPY = (0.0, 0.0, 0.0)
+
+
+def _number(value: float) -> str:
+    """A float as yourdfpy writes it (numpy's shortest round-trip text)."""
+    return str(np.float64(value))
+
+
+def _numbers(values: tuple[float, ...] | list[float]) -> str:
+    return " ".join(_number(v) for v in values)
+
+
+def _origin(parent: Element, xyz: tuple[float, float, float], rpy: tuple[float, ...]) -> None:
+    SubElement(parent, "origin", xyz=_numbers(xyz), rpy=_numbers(rpy))
+
+
+def _cylinder(parent: Element, radius: float, length: float) -> None:
+    geometry = SubElement(parent, "geometry")
+    SubElement(geometry, "cylinder", radius=_number(radius), length=_number(length))
+
+
+def _rod_link_xml(robot: Element, index: int, length: float, mass: float, radius: float) -> None:
+    """Link ``index``: a uniform rod (I = m l²/12 about its centre), a rod and a joint disc."""
+    inertia = mass * length * length / 12.0
+    link = SubElement(robot, "link", name=f"link{index}")
+    inertial = SubElement(link, "inertial")
+    _origin(inertial, (length / 2.0, 0.0, 0.0), _NO_RPY)
+    SubElement(inertial, "mass", value=_number(mass))
+    diagonal = {"ixx": 0.0, "ixy": 0.0, "ixz": 0.0, "iyy": inertia, "iyz": 0.0, "izz": inertia}
+    SubElement(inertial, "inertia", {k: _number(v) for k, v in diagonal.items()})
+    rod = SubElement(link, "visual", name=f"link{index}_rod")
+    _cylinder(rod, radius, length)
+    _origin(rod, (length / 2.0, 0.0, 0.0), _CYLINDER_RPY)
+    SubElement(rod, "material", name="link")
+    disc = SubElement(link, "visual", name=f"link{index}_joint")
+    _cylinder(disc, 1.5 * radius, 2.5 * radius)
+    _origin(disc, (0.0, 0.0, 0.0), _NO_RPY)
+    SubElement(disc, "material", name="joint")
+    capsule = SubElement(link, "collision", name=f"link{index}_capsule")
+    _cylinder(capsule, radius, length)
+    _origin(capsule, (length / 2.0, 0.0, 0.0), _CYLINDER_RPY)
+
+
+def _joint_xml(robot: Element, name: str, kind: str, parent: str, child: str, x: float) -> Element:
+    joint = SubElement(robot, "joint", name=name, type=kind)
+    SubElement(joint, "parent", link=parent)
+    SubElement(joint, "child", link=child)
+    _origin(joint, (x, 0.0, 0.0), _NO_RPY)
+    return joint
+
+
+def arm_xml(spec: ArmSpec) -> Element:
+    """The ``<robot>`` element of ``spec``: links, joints, then the two materials."""
+    robot = Element("robot", name=spec.name)
+    SubElement(robot, "link", name="base")
+    for i, (length, mass) in enumerate(zip(spec.link_lengths, spec.link_masses, strict=True)):
+        _rod_link_xml(robot, i + 1, length, mass, spec.radius)
+    SubElement(robot, "link", name="tip")
+    parent, offset = "base", 0.0
+    for i, length in enumerate(spec.link_lengths):
+        index = i + 1
+        joint = _joint_xml(robot, f"joint{index}", "revolute", parent, f"link{index}", offset)
+        SubElement(joint, "axis", xyz=_numbers((0.0, 0.0, 1.0)))
+        limit = {
+            "effort": spec.effort,
+            "velocity": spec.velocity,
+            "lower": spec.joint_lower[i],
+            "upper": spec.joint_upper[i],
+        }
+        SubElement(joint, "limit", {k: _number(v) for k, v in limit.items()})
+        parent, offset = f"link{index}", length
+    _joint_xml(robot, "tip_joint", "fixed", parent, "tip", offset)
+    for name, rgba in (("link", LINK_RGBA), ("joint", JOINT_RGBA)):
+        material = SubElement(robot, "material", name=name)
+        SubElement(material, "color", rgba=_numbers(rgba))
+    return robot
 
 
 def _translation(x: float, y: float = 0.0, z: float = 0.0) -> np.ndarray:
@@ -41,6 +127,8 @@ def _cylinder_along_x(length: float) -> np.ndarray:
 
 
 def _rod_link(index: int, length: float, mass: float, radius: float) -> ud.Link:
+    from yourdfpy import urdf as ud
+
     inertia = mass * length * length / 12.0
     return ud.Link(
         name=f"link{index}",
@@ -76,7 +164,7 @@ def _rod_link(index: int, length: float, mass: float, radius: float) -> ud.Link:
 
 
 def arm_robot(spec: ArmSpec) -> yourdfpy.URDF:
-    """Build the yourdfpy object model of ``spec``.
+    """Build the yourdfpy object model of ``spec`` (imports yourdfpy and trimesh: ~0.3 s).
 
     Args:
         spec: The arm to describe.
@@ -87,6 +175,9 @@ def arm_robot(spec: ArmSpec) -> yourdfpy.URDF:
     Raises:
         InputError: When yourdfpy finds the model invalid.
     """
+    import yourdfpy
+    from yourdfpy import urdf as ud
+
     links = [ud.Link(name="base")]
     joints = []
     parent = "base"
@@ -141,8 +232,7 @@ def arm_urdf_string(spec: ArmSpec) -> str:
     Raises:
         InputError: When the writer produced anything but plain numbers in an attribute.
     """
-    data = arm_robot(spec).write_xml_string()
-    root = ElementTree.fromstring(data)
+    root = arm_xml(spec)
     ElementTree.indent(root, space="  ")
     body = ElementTree.tostring(root, encoding="unicode")
     body = _NEGATIVE_ZERO.sub("0.0", body)

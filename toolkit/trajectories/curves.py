@@ -20,13 +20,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from scipy.interpolate import CubicSpline
 
 from toolkit.errors import InputError
 from toolkit.trajectories.timing import Law, check_timing, timing
+
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline
 
 
 def _points(values: npt.ArrayLike, what: str, least: int) -> np.ndarray:
@@ -177,6 +180,8 @@ class Spline:
     _spline: CubicSpline = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline  # a few tenths of a second: when used
+
         points = _points(self.waypoints, "spline waypoints", 3)
         object.__setattr__(self, "waypoints", points)
         check_timing(self.duration, self.profile)
