@@ -138,3 +138,12 @@ def test_bench_startup_reports_each_command(capsys: pytest.CaptureFixture[str]) 
     ]
     assert all(0 < r["min_s"] <= r["median_s"] <= r["max_s"] for r in rows)
     assert all(r["cpu_median_s"] > 0 for r in rows)
+
+
+def test_bench_startup_times_a_run_beside_its_loop(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "--startup", "--repeat", "1", "--json", "--run", "fig5_4"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["command"] for r in rows][-1] == "run fig5_4"
+    assert all(r["loop_median_s"] is None for r in rows[:-1])
+    run = rows[-1]
+    assert 0 < run["loop_median_s"] < run["median_s"]  # the loop is part of the process

@@ -34,6 +34,13 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         action="store_true",
         help="time the start of --help, list and an argument error instead (fresh processes)",
     )
+    parser.add_argument(
+        "--run",
+        dest="run_scenario",
+        metavar="SCENARIO",
+        help="with --startup: also time `run SCENARIO` in a fresh process beside its "
+        "simulation loop (default: no run)",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     parser.add_argument(
         "--hqp",
@@ -75,20 +82,25 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def _run_startup(args: argparse.Namespace) -> int:
     """Print the start-up times (or JSON)."""
-    from toolkit.bench.startup import startup_times
+    from toolkit.bench.startup import run_time, startup_times
 
-    records = startup_times(max(1, min(args.repeat, 20)))
+    repeat = max(1, min(args.repeat, 20))
+    records = startup_times(repeat)
+    if args.run_scenario is not None:
+        records.append(run_time(args.run_scenario, repeat))
     if args.json:
         print(json.dumps([r._asdict() for r in records], indent=2))
         return 0
     print(
         f"{'python -m toolkit …':<34}{'wall median [s]':>16}{'min [s]':>9}{'max [s]':>9}"
-        f"{'CPU median [s]':>16}"
+        f"{'CPU median [s]':>16}{'loop median [s]':>17}{'wall / loop':>12}"
     )
     for r in records:
+        loop = "" if r.loop_median_s is None else f"{r.loop_median_s:>17.3f}"
+        ratio = "" if r.loop_median_s is None else f"{r.median_s / r.loop_median_s:>12.2f}"
         print(
             f"{r.command:<34}{r.median_s:>16.3f}{r.min_s:>9.3f}{r.max_s:>9.3f}"
-            f"{r.cpu_median_s:>16.3f}"
+            f"{r.cpu_median_s:>16.3f}{loop}{ratio}"
         )
     return 0
 
