@@ -89,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
             force=args.force,
             max_steps=args.max_steps,
             printed=args.as_printed,
+            figure_process=True,
         )
     finally:
         if bar is not None and bar.shown >= 0:

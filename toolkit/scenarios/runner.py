@@ -3,24 +3,27 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from toolkit.io_utils import write_bytes_atomic, write_text_atomic
 from toolkit.outputs import OutputFolder
 from toolkit.scenarios.as_printed import as_printed
 from toolkit.scenarios.budget import check_steps
 from toolkit.scenarios.build import RunSetup, build, with_overrides
-from toolkit.scenarios.figures import arm_figure, timeseries_figure
+from toolkit.scenarios.figure_process import FigureProcess
 from toolkit.scenarios.labels import potential_label, solver_label
 from toolkit.scenarios.metrics import compute_metrics, judge
 from toolkit.scenarios.registry import load_scenario
 from toolkit.scenarios.schema import Scenario
 from toolkit.simulation.result import SimulationResult
 from toolkit.text import slug
-from toolkit.viewer.export import export_animation
+
+if TYPE_CHECKING:
+    from toolkit.model.planar_model import PlanarModel
+    from toolkit.obstacles.shapes import Obstacle
 
 
 @dataclass(frozen=True)
@@ -44,18 +47,51 @@ def default_folder(scenario: Scenario) -> Path:
     return Path("out") / slug(scenario.name)
 
 
+def arm_figure(setup: RunSetup, result: SimulationResult) -> bytes:
+    """``arm.png`` (:func:`toolkit.scenarios.figures.arm_figure`; matplotlib when first used)."""
+    from toolkit.scenarios.figures import arm_figure as draw
+
+    return draw(setup, result)
+
+
+def timeseries_figure(setup: RunSetup, result: SimulationResult) -> bytes:
+    """``timeseries.png`` (:func:`toolkit.scenarios.figures.timeseries_figure`, likewise)."""
+    from toolkit.scenarios.figures import timeseries_figure as draw
+
+    return draw(setup, result)
+
+
+def export_animation(
+    model: PlanarModel,
+    result: SimulationResult,
+    path: Path,
+    obstacles: Sequence[Obstacle] = (),
+    title: str | None = None,
+) -> Path:
+    """``animation.html`` (:func:`toolkit.viewer.export.export_animation`; meshcat likewise)."""
+    from toolkit.viewer.export import export_animation as export
+
+    return export(model, result, path, obstacles, title=title)
+
+
 def write_run_files(
-    setup: RunSetup, result: SimulationResult, metrics: dict[str, Any], folder: Path
+    setup: RunSetup,
+    result: SimulationResult,
+    metrics: dict[str, Any],
+    folder: Path,
+    figures: FigureProcess | None = None,
 ) -> None:
     """Write the files of :data:`RUN_FILES` for one run into ``folder``, each atomically.
 
     ``metrics.json`` (the record of :func:`~toolkit.scenarios.metrics.compute_metrics` and
     the verdict), ``result.npz``, ``arm.png``, ``timeseries.png`` and ``animation.html``.
+    With a started ``figures`` process the two figures are drawn there, beside the other
+    files (the same bytes; drawn here when it could not). matplotlib and meshcat are
+    imported when a run writes its files, not with this module.
     """
+    sent = figures is not None and figures.send(result, folder)
     result.save(folder / "result.npz")
     write_text_atomic(folder / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-    write_bytes_atomic(folder / "arm.png", arm_figure(setup, result))
-    write_bytes_atomic(folder / "timeseries.png", timeseries_figure(setup, result))
     export_animation(
         setup.model,
         result,
@@ -66,6 +102,9 @@ def write_run_files(
             f"{potential_label(setup.scenario)})"
         ),
     )
+    if not (sent and figures is not None and figures.wait()):
+        write_bytes_atomic(folder / "arm.png", arm_figure(setup, result))
+        write_bytes_atomic(folder / "timeseries.png", timeseries_figure(setup, result))
 
 
 def run_scenario(
@@ -79,6 +118,7 @@ def run_scenario(
     force: bool = False,
     max_steps: int | None = None,
     printed: bool = False,
+    figure_process: bool = False,
 ) -> RunOutcome:
     """Simulate a scenario and write its outputs into ``out`` (default ``out/<slug of NAME>``).
 
@@ -100,6 +140,9 @@ def run_scenario(
             :data:`~toolkit.scenarios.budget.DEFAULT_MAX_STEPS`).
         printed: Run the scenario as the thesis prints it (``[printed]``,
             :func:`~toolkit.scenarios.as_printed.as_printed`), before the other overrides.
+        figure_process: Draw the two figures in a second process, started before the loop
+            (:class:`~toolkit.scenarios.figure_process.FigureProcess`: where it can help, a
+            second core free and no other thread here; the same files either way).
 
     Raises:
         ScenarioError: A bad scenario (before anything is written).
@@ -114,9 +157,12 @@ def run_scenario(
     scenario = with_overrides(scenario, potential, no_avoid)
     check_steps(scenario, max_steps)
     setup = build(scenario)
-    with OutputFolder(
-        Path(out) if out is not None else default_folder(scenario), force, RUN_FILES, "run"
-    ) as output:
+    with (
+        OutputFolder(
+            Path(out) if out is not None else default_folder(scenario), force, RUN_FILES, "run"
+        ) as output,
+        FigureProcess(setup, wanted=figure_process) as figures,
+    ):
         result = setup.simulator.run(
             setup.q0, setup.qd0, progress=progress, metadata={"scenario": scenario.name}
         )
@@ -124,7 +170,7 @@ def run_scenario(
         metrics |= judge(setup, metrics)
         reproduced, why = metrics["reproduced"], metrics["verdict"]
         staging = output.staging
-        write_run_files(setup, result, metrics, staging)
+        write_run_files(setup, result, metrics, staging, figures)
         if extra_outputs is not None:
             extra_outputs(setup, result, staging)
         output.commit()
