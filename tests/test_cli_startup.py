@@ -18,6 +18,8 @@ import pytest
 
 from toolkit.cli.main import _parser, main, program_name
 
+from .outputs_helpers import tiny
+
 HEAVY = ("numpy", "scipy", "pinocchio", "coal", "matplotlib", "meshcat", "yourdfpy", "trimesh")
 
 _PROBE = """
@@ -55,6 +57,7 @@ def _modules_loaded(*args: str) -> tuple[int, list[str]]:
         (("frobnicate",), 2),
         (("run",), 2),
         (("bench", "--repeat", "many"), 2),
+        (("run", "no_such_scenario"), 2),  # read and refused before the stack is imported
     ],
 )
 def test_help_list_and_argument_errors_import_nothing_heavy(
@@ -135,15 +138,19 @@ def test_bench_startup_reports_each_command(capsys: pytest.CaptureFixture[str]) 
         "--help",
         "list",
         "run --potential nonsense fig5_3",
+        "run no_such_scenario",
     ]
     assert all(0 < r["min_s"] <= r["median_s"] <= r["max_s"] for r in rows)
     assert all(r["cpu_median_s"] > 0 for r in rows)
 
 
-def test_bench_startup_times_a_run_beside_its_loop(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["bench", "--startup", "--repeat", "1", "--json", "--run", "fig5_4"]) == 0
+def test_bench_startup_times_a_run_beside_its_loop(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    scenario = str(tiny(tmp_path))  # 10 steps
+    assert main(["bench", "--startup", "--repeat", "1", "--json", "--run", scenario]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert [r["command"] for r in rows][-1] == "run fig5_4"
+    assert [r["command"] for r in rows][-1] == f"run {scenario}"
     assert all(r["loop_median_s"] is None for r in rows[:-1])
     run = rows[-1]
     assert 0 < run["loop_median_s"] < run["median_s"]  # the loop is part of the process

@@ -20,8 +20,14 @@ import time
 from pathlib import Path
 from typing import NamedTuple
 
-#: What ``--startup`` times: commands that must answer without loading the simulation stack.
-STARTUP_COMMANDS = (("--help",), ("list",), ("run", "--potential", "nonsense", "fig5_3"))
+#: What ``--startup`` times: commands that must answer without loading the simulation stack
+#: (help, the list, an argument argparse refuses and a scenario the command refuses).
+STARTUP_COMMANDS = (
+    ("--help",),
+    ("list",),
+    ("run", "--potential", "nonsense", "fig5_3"),
+    ("run", "no_such_scenario"),
+)
 
 
 class StartupTime(NamedTuple):

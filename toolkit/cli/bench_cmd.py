@@ -32,7 +32,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--startup",
         action="store_true",
-        help="time the start of --help, list and an argument error instead (fresh processes)",
+        help="time the start of --help, list and two argument errors instead (fresh processes)",
     )
     parser.add_argument(
         "--run",

@@ -71,17 +71,21 @@ class _Bar:
 
 def run(args: argparse.Namespace) -> int:
     """Run, write, summarise; exit 3 with a one-line reason when the run did not complete."""
+    from toolkit.scenarios.registry import load_scenario
+
+    # read and checked before the simulation stack is imported: a bad file or name is
+    # refused at once
+    scenario = load_scenario(args.scenario)
     # heavy: imported when the command runs, not for --help
     from toolkit.scenarios.budget import estimate
-    from toolkit.scenarios.registry import load_scenario
     from toolkit.scenarios.runner import run_scenario
 
     bar = None
     if not args.quiet and sys.stderr.isatty():
-        bar = _Bar(estimate(load_scenario(args.scenario)).describe())
+        bar = _Bar(estimate(scenario).describe())
     try:
         outcome = run_scenario(
-            args.scenario,
+            scenario,
             args.out,
             args.potential,
             args.no_avoid,
