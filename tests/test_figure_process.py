@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 from toolkit.scenarios.figure_process import FIGURE_FILES, FigureProcess, usable
@@ -60,7 +61,7 @@ def test_forked_figures_are_the_figures_drawn_here(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout.splitlines()[-1])
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    if report["usable"]:  # two cores and fork: the process drew, or failed and was replaced
+    if report["usable"]:  # Linux, two cores: the process drew, or failed and was replaced
         assert (cores or 1) >= 2
         assert report["taken"] == {"forked": True, "dies": False, "hangs": False}
     else:
@@ -75,9 +76,9 @@ def test_no_process_without_a_second_core_or_with_threads() -> None:
     # this pytest process runs threads of its own (xdist, or the faulthandler's watchdog)
     # or not: the answer follows the rule either way
     expected = (
-        "fork" in __import__("multiprocessing").get_all_start_methods()
+        sys.platform.startswith("linux")
         and (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1) >= 2
-        and __import__("threading").active_count() == 1
+        and threading.active_count() == 1
     )
     assert usable() == expected
     figures = FigureProcess(setup=None, wanted=False).start()  # type: ignore[arg-type]

@@ -8,7 +8,7 @@ staging folder while this process writes the animation, ``result.npz`` and
 ``metrics.json``. The figures are those :func:`~toolkit.scenarios.figures.arm_figure` and
 :func:`~toolkit.scenarios.figures.timeseries_figure` draw in this process, byte for byte.
 
-The process is a convenience, never a dependency: without ``fork``, with one core, with
+The process is a convenience, never a dependency: off Linux, with one core, with
 other threads in this process (a fork copies their locks, held or not), or when the process
 fails for any reason, :meth:`FigureProcess.wait` leaves the figures to the caller
 (:func:`~toolkit.scenarios.runner.write_run_files` then draws them here, as before).
@@ -19,6 +19,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -35,8 +36,11 @@ WAIT_S = 120.0
 
 
 def usable() -> bool:
-    """Whether a forked figure process can help: ``fork``, two cores, no other thread."""
-    if "fork" not in multiprocessing.get_all_start_methods():
+    """Whether a forked figure process can help: Linux, two cores, no other thread.
+
+    Linux: where ``fork`` is the default start method and safe with the libraries loaded.
+    """
+    if not sys.platform.startswith("linux"):
         return False
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return (cores or 1) >= 2 and threading.active_count() == 1
@@ -61,9 +65,13 @@ def _draw(setup: RunSetup, connection: Connection, parents: Connection) -> None:
         write_bytes_atomic(Path(folder) / "arm.png", arm_figure(setup, result))
         write_bytes_atomic(Path(folder) / "timeseries.png", timeseries_figure(setup, result))
     except BaseException as error:  # reported to the parent, which draws them itself
-        connection.send(f"{type(error).__name__}: {error}")
+        answer = f"{type(error).__name__}: {error}"
     else:
-        connection.send("ok")
+        answer = "ok"
+    try:
+        connection.send(answer)
+    except OSError:  # the parent stopped waiting (it ended): nobody to tell
+        pass
 
 
 def _remove_temporaries(folder: Path) -> None:
