@@ -41,10 +41,10 @@ from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
-from scipy.linalg.lapack import dgesdd as _dgesdd
 
 from toolkit.errors import InputError
 from toolkit.linalg import identity
+from toolkit.linalg import svd as linalg_svd
 from toolkit.solver.daqp_hierarchy import DaqpHierarchy
 from toolkit.solver.hqp_kkt import LevelRows, prove
 from toolkit.solver.qp_backends import (
@@ -599,12 +599,5 @@ def _stack(rows: list[tuple[np.ndarray, np.ndarray]], n: int) -> tuple[np.ndarra
 
 
 def _svd(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """U, σ, Vᵀ of ``matrix`` (full), by LAPACK's dgesdd as ``np.linalg.svd`` computes it.
-
-    Called directly: for the few-by-seven matrices of a control step numpy's wrapper costs
-    several times the factorisation.
-    """
-    U, sigma, Vt, info = _dgesdd(matrix, full_matrices=1)
-    if info != 0:  # not converged (or a bad argument): numpy's driver raises LinAlgError
-        return np.linalg.svd(matrix, full_matrices=True)
-    return U, sigma, Vt
+    """U, σ, Vᵀ of ``matrix`` (full), :func:`toolkit.linalg.svd`."""
+    return linalg_svd(matrix, True)

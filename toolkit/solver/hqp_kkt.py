@@ -30,10 +30,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dgesdd as _dgesdd
-from scipy.optimize import nnls as _nnls
 
 from toolkit.linalg import is_shared_identity
+from toolkit.linalg import svd as linalg_svd
 
 #: Relative tolerance of a tight row in the guess (the level QPs hold the rows above with a
 #: room of 1e-9 and a regularisation that moves a row by up to ~1e-6; DAQP meets its rows to
@@ -98,10 +97,8 @@ def classify(
 
 
 def _svd(matrix: np.ndarray, full: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    U, sigma, Vt, info = _dgesdd(matrix, full_matrices=full)
-    if info != 0:
-        return np.linalg.svd(matrix, full_matrices=bool(full))
-    return U, sigma, Vt
+    """U, σ, Vᵀ of ``matrix``, :func:`toolkit.linalg.svd` (full or thin)."""
+    return linalg_svd(matrix, bool(full))
 
 
 def _impose(
@@ -240,7 +237,9 @@ def _stationary(
             rows = rows - Q @ (Q.T @ rows)
     if rows is None:
         return math.sqrt(float(target @ target)) <= scale
-    _, misfit = _nnls(rows, target)
+    from scipy.optimize import nnls  # about 0.2 s to import: only where a proof needs it
+
+    _, misfit = nnls(rows, target)
     return bool(misfit <= scale)
 
 
