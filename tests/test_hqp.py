@@ -238,7 +238,7 @@ def test_from_rows_is_build_without_the_conversions():
 
 
 def test_an_svd_that_lapack_does_not_converge_falls_back_to_numpy(monkeypatch):
-    from toolkit.solver import hqp
+    from toolkit import linalg
 
     rng = np.random.default_rng(13)
     levels = _inequality_problem(rng)
@@ -249,7 +249,8 @@ def test_an_svd_that_lapack_does_not_converge_falls_back_to_numpy(monkeypatch):
         calls.append(matrix.shape)
         return None, None, None, 1  # dgesdd's info > 0: not converged
 
-    monkeypatch.setattr(hqp, "_dgesdd", failing)
+    linalg.svd(np.eye(2))  # imports scipy's dgesdd, which the test then replaces
+    monkeypatch.setattr(linalg, "_DGESDD", failing)
     assert np.allclose(HierarchicalQP().solve(levels, 7).x, expected, atol=1e-12)
     assert calls
 
