@@ -335,3 +335,22 @@ def test_the_checked_copy_of_a_state_vector_equals_the_reference() -> None:
         np.testing.assert_array_equal(fast, reference)
         assert not fast.flags.writeable
         assert fast is not values and not np.shares_memory(fast, np.asarray(values))
+
+
+@pytest.mark.parametrize("name", ["arm3", "arm7"])
+def test_the_clearance_constraints_rows_equal_the_reference(name: str) -> None:
+    from toolkit.tasks import ClearanceConstraint
+
+    case = arm_case(name)
+    constraint = ClearanceConstraint(watch=0.5 * case.reach)
+    state = Configuration(case.model, np.zeros(case.model.dof), scene=case.scene)
+    q, qd = regression_states(case, 34)
+    rows = 0
+    for qk, qdk in zip(q, qd, strict=True):
+        fast, reference = _both(
+            lambda a=qk, b=qdk: (state.update(a, b), constraint.acceleration_rows(state, 0.3))[1]
+        )
+        _close(fast[0], reference[0], f"{name} G")
+        _close(fast[1], reference[1], f"{name} h")
+        rows += fast[1].size
+    assert rows >= 10

@@ -113,6 +113,26 @@ def two_level_exact(
     pseudoinverse. Reference: :meth:`toolkit.solver.PrioritySolver.solve`.
     """
 
+def clearance_curvatures(
+    n: np.ndarray,
+    b: np.ndarray,
+    start: np.ndarray,
+    end: np.ndarray,
+    origin: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    omega: np.ndarray,
+    points: np.ndarray,
+    is_point: np.ndarray,
+    at_end: float,
+) -> np.ndarray:
+    """κ = d̈ − (∂d/∂q)q̈ at q̈ = 0 of each pair (P,) [m per time unit²].
+
+    From the pair's normal n and axis point b, its link's segment, origin, velocity,
+    acceleration and ω, and its obstacle point feature (where ``is_point``). Reference:
+    ``ClearanceConstraint.curvatures``.
+    """
+
 def tracking_acceleration(
     r: np.ndarray,
     rd: np.ndarray,

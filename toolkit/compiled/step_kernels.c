@@ -502,6 +502,70 @@ fail:
     return NULL;
 }
 
+/* ---- the clearance constraint's curvature terms ----------------------------------------- */
+
+/* kappa of every pair: d'' - (dd/dq) q'' at q'' = 0 (toolkit/tasks/clearance_constraint.py,
+ * ClearanceConstraint.curvatures, from its witness points, link motion and features). */
+static PyObject *clearance_curvatures(PyObject *self, PyObject *args) {
+    PyObject *objects[10];
+    double at_end;
+    if (!PyArg_ParseTuple(args, "OOOOOOOOOOd", &objects[0], &objects[1], &objects[2],
+                          &objects[3], &objects[4], &objects[5], &objects[6], &objects[7],
+                          &objects[8], &objects[9], &at_end)) return NULL;
+    static const char *names[10] = {"n", "b", "start", "end", "origin", "velocity",
+                                    "acceleration", "omega", "points", "is_point"};
+    PyArrayObject *a[10] = {NULL};
+    PyArrayObject *out = NULL;
+    npy_intp count = -1;
+    for (int k = 0; k < 10; k++) {
+        int one_d = (k == 7 || k == 9);
+        a[k] = as_array(objects[k], k == 9 ? NPY_BOOL : NPY_DOUBLE, one_d ? 1 : 2, names[k]);
+        if (!a[k]) goto fail;
+        if (count < 0) count = PyArray_DIM(a[k], 0);
+        if (!has_size(a[k], 0, count, names[k]) || (!one_d && !has_size(a[k], 1, 2, names[k])))
+            goto fail;
+    }
+    npy_intp dims[1] = {count};
+    out = new_array(1, dims, 0);
+    if (!out) goto fail;
+    const double *n = D(a[0]), *b = D(a[1]), *st = D(a[2]), *en = D(a[3]), *org = D(a[4]);
+    const double *vel = D(a[5]), *acc = D(a[6]), *om = D(a[7]), *pts = D(a[8]);
+    const npy_bool *is_point = B(a[9]);
+    double *o = D(out);
+    for (npy_intp p = 0; p < count; p++) {
+        double nx = n[2 * p], ny = n[2 * p + 1], bx = b[2 * p], by = b[2 * p + 1];
+        double w = om[p];
+        double ox = bx - org[2 * p], oy = by - org[2 * p + 1];
+        double vbx = vel[2 * p] - w * oy, vby = vel[2 * p + 1] + w * ox; /* + w R90 offset */
+        double abx = acc[2 * p] - w * w * ox, aby = acc[2 * p + 1] - w * w * oy;
+        double kappa = -(nx * abx + ny * aby);
+        if (is_point[p]) {
+            double rho = (pts[2 * p] - bx) * nx + (pts[2 * p + 1] - by) * ny;
+            double ax = en[2 * p] - st[2 * p], ay = en[2 * p + 1] - st[2 * p + 1];
+            double length2 = ax * ax + ay * ay;
+            double along = ((bx - st[2 * p]) * ax + (by - st[2 * p + 1]) * ay) /
+                           (length2 > 0.0 ? length2 : 1.0);
+            int cap = length2 == 0.0 || along <= at_end || along >= 1.0 - at_end;
+            if (cap) {
+                double v_n = nx * vbx + ny * vby;
+                kappa += (vbx * vbx + vby * vby - v_n * v_n) / rho;
+            } else {
+                double length = sqrt(length2), scale = length > 0.0 ? length : 1.0;
+                double ux = ax / scale, uy = ay / scale;
+                double sigma = nx * (-uy) + ny * ux; /* n . (R90 u) */
+                kappa += 2.0 * sigma * w * (ux * vbx + uy * vby) - w * w * rho;
+            }
+        }
+        o[p] = kappa;
+    }
+    for (int k = 0; k < 10; k++) Py_XDECREF(a[k]);
+    return (PyObject *)out;
+fail:
+    for (int k = 0; k < 10; k++) Py_XDECREF(a[k]);
+    Py_XDECREF(out);
+    return NULL;
+}
+
 /* ---- the tip task's acceleration target (5.6) ------------------------------------------ */
 
 static PyObject *tracking_acceleration(PyObject *self, PyObject *args) {
@@ -644,6 +708,7 @@ static PyMethodDef methods[] = {
     {"distance_gradients", distance_gradients, METH_VARARGS, "dd/dq of coal pairs."},
     {"pair_checks", pair_checks, METH_VARARGS, "Plausibility of coal's answers."},
     {"two_level_exact", two_level_exact, METH_VARARGS, "The two-level exact solve."},
+    {"clearance_curvatures", clearance_curvatures, METH_VARARGS, "kappa of each watched pair."},
     {"tracking_acceleration", tracking_acceleration, METH_VARARGS, "h1 of (5.6)."},
     {"revolute_manipulability", revolute_manipulability, METH_VARARGS, "w and dw/dq."},
     {"joint_limit_gradient", joint_limit_gradient, METH_VARARGS, "dP_J/dtheta (5.13)."},

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.kinematics.spatial import cross
 from toolkit.obstacles.shapes import Circle, Obstacle
@@ -149,14 +150,29 @@ class ClearanceConstraint:
         b = distances.link_points[links, obstacles] - radius[:, None] * n
         start, end = motion.start[links], motion.end[links]
         omega = motion.omega[links]
+        points, is_point = self._obstacle_points(
+            scene, obstacles, distances.obstacle_points[links, obstacles]
+        )
+        kernels = compiled.kernels()
+        if kernels is not None:
+            return kernels.clearance_curvatures(
+                n,
+                b,
+                start,
+                end,
+                motion.origin[links],
+                motion.velocity[links],
+                motion.acceleration[links],
+                omega,
+                points,
+                is_point,
+                _AT_END,
+            )
         offset = b - motion.origin[links]
         v_b = motion.velocity[links] + omega[:, None] * (offset @ _R90.T)
         # Planar links: the angular acceleration at q̈ = 0 is zero (J_ω is constant).
         a_b = motion.acceleration[links] - (omega**2)[:, None] * offset
         kappa = -np.einsum("pi,pi->p", n, a_b)
-        points, is_point = self._obstacle_points(
-            scene, obstacles, distances.obstacle_points[links, obstacles]
-        )
         rho = np.einsum("pi,pi->p", points - b, n)
         cap = _on_cap(start, end, b)
         v_n = np.einsum("pi,pi->p", n, v_b)
