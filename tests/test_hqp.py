@@ -265,3 +265,18 @@ def test_slacks_are_computed_from_the_solution_when_asked():
         assert np.array_equal(slack.equality, level.A @ solution.x - level.b)
         assert np.array_equal(slack.inequality, np.maximum(G @ solution.x - h, 0.0))
     assert solution.slacks is solution.slacks  # computed once
+
+
+def test_the_default_backend_is_bounded_by_an_iteration_limit():
+    from toolkit.solver.qp_backends import DaqpBackend, QPError, QuadraticProgram
+
+    assert HierarchicalQP().qp.name == "daqp"
+    # Six rows, every one binding at the optimum: an active-set method needs six changes.
+    P, c = np.eye(6), -np.full(6, 10.0)
+    G, h = np.eye(6), np.ones(6)
+    problem = QuadraticProgram(P, c, G, h)
+    np.testing.assert_allclose(DaqpBackend().solve(problem), np.ones(6), atol=1e-12)
+    with pytest.raises(QPError, match="daqp: exit flag"):
+        DaqpBackend(iter_limit=2).solve(problem)
+    with pytest.raises(InputError):
+        DaqpBackend(iter_limit=0)

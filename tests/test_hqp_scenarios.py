@@ -122,7 +122,7 @@ def test_per_joint_limits_must_fit_the_arm():
 def test_defaults_of_the_hqp_keys():
     scenario = parse_scenario(_BASE.format(control='solver = "hqp"'))
     control = scenario.control
-    assert (control["d_s"], control["d_watch"], control["qp"]) == (0.01, 0.3, "quadprog")
+    assert (control["d_s"], control["d_watch"], control["qp"]) == (0.01, 0.3, "daqp")
     assert (control["gamma"], control["k1"], control["k2"]) == (20.0, 200.0, 10000.0)
 
 

@@ -200,7 +200,7 @@ def test_gravity_at_its_bound_gives_finite_torques() -> None:
         ("fig5_5", "null-space solver", "thesis potential P_o + P_J + D"),
         (
             ROOT / "toolkit/scenarios/data/hqp/fig5_5.toml",
-            "hierarchical QP (quadprog)",
+            "hierarchical QP (daqp)",
             "d ≥ d_s, joint bounds ≻ tip ≻ D",
         ),
     ],

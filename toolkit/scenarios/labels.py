@@ -70,10 +70,10 @@ def _hqp_label(scenario: Scenario) -> str:
 
 
 def solver_label(scenario: Scenario) -> str:
-    """The solver of the run, e.g. ``"null-space solver"`` or ``"hierarchical QP (quadprog)"``."""
+    """The solver of the run, e.g. ``"null-space solver"`` or ``"hierarchical QP (daqp)"``."""
     solver = scenario.control["solver"]
     if solver == "hqp":
-        return f"hierarchical QP ({scenario.control.get('qp', 'quadprog')})"
+        return f"hierarchical QP ({scenario.control.get('qp', 'daqp')})"
     if solver == "chiaverini":
         return "Chiaverini null-space solver"
     return "null-space solver"

@@ -85,7 +85,7 @@ def read_hqp_control(
         "gamma": read_number(control, "gamma", "[control]", True, 20.0),
         "k1": read_number(control, "k1", "[control]", False, 200.0),
         "k2": read_number(control, "k2", "[control]", True, 10000.0),
-        "qp": read_choice(control, "qp", "[control]", QP_BACKENDS, "quadprog"),
+        "qp": read_choice(control, "qp", "[control]", QP_BACKENDS, "daqp"),
     }
     if checked["d_watch"] <= checked["d_s"]:
         raise ScenarioError(

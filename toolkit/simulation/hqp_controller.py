@@ -56,7 +56,7 @@ class HierarchicalController(TaskPriorityController):
         tasks: The equality tasks, highest priority first.
         constraints: The inequality tasks, all held above every task.
         level: ``"velocity"`` (output θ̇) or ``"acceleration"`` (output θ̈).
-        hqp: The solver (default: quadprog backend).
+        hqp: The solver (default: the daqp backend).
         scene: Obstacles for true distances.
     """
 

@@ -356,7 +356,7 @@ class HierarchicalQP:
 
     def __init__(
         self,
-        qp: QPBackend | str = "quadprog",
+        qp: QPBackend | str = "daqp",
         rcond: float = 1e-10,
         regularization: float = 1e-9,
         tolerance: float = 1e-9,

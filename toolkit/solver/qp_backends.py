@@ -6,10 +6,12 @@ QP library itself (qpsolvers' ``Problem`` / TSID's ``SolverHQP`` split):
 
 .. math:: \min_y \tfrac12 y^T P y + c^T y \quad \text{s.t.} \quad G y \le h
 
-Backends: ``"quadprog"`` (Goldfarb–Idnani dual active set, the default: the fastest on the
-problems a control step poses, and exact to rounding; see docs/explanation/hqp.md),
-``"daqp"`` (dual active set, also exact), ``"proxsuite"`` (proximal augmented Lagrangian)
-and ``"osqp"`` (ADMM); the last two are iterative and meet their tolerances only.
+Backends: ``"daqp"`` (dual active set, the default: exact to rounding, as fast as quadprog
+on the problems a control step poses, and bounded by its iteration limit, so a QP that makes
+an active-set method cycle fails with :class:`QPError` instead of hanging the run; see
+docs/explanation/hqp.md), ``"quadprog"`` (Goldfarb–Idnani dual active set, also exact, no
+iteration limit), ``"proxsuite"`` (proximal augmented Lagrangian) and ``"osqp"`` (ADMM); the
+last two are iterative and meet their tolerances only.
 """
 
 from __future__ import annotations
@@ -102,6 +104,10 @@ class QPBackend(Protocol):
         ...
 
 
+#: DAQP's own limit on the active-set changes of one QP.
+ITERATION_LIMIT = 10_000
+
+
 class QuadprogBackend:
     """quadprog's ``solve_qp`` (Goldfarb–Idnani): min ½yᵀPy − aᵀy s.t. Cᵀy ≥ b."""
 
@@ -120,12 +126,23 @@ class QuadprogBackend:
 
 
 class DaqpBackend:
-    """DAQP's dense dual active-set solver: min ½yᵀHy + fᵀy s.t. A y ≤ b_upper."""
+    """DAQP's dense dual active-set solver: min ½yᵀHy + fᵀy s.t. A y ≤ b_upper.
+
+    Bounded: DAQP detects cycling (its ``cycle_tol``) and stops after ``iter_limit``
+    active-set changes, reporting an exit flag < 1, which is a :class:`QPError` here: a QP
+    that makes the iteration cycle ends the step with an error, never hangs it.
+
+    Args:
+        iter_limit: Most active-set changes per QP (DAQP's default, 10 000).
+    """
 
     name = "daqp"
 
-    def __init__(self) -> None:
+    def __init__(self, iter_limit: int = ITERATION_LIMIT) -> None:
+        if isinstance(iter_limit, bool) or not isinstance(iter_limit, int) or iter_limit < 1:
+            raise InputError(f"the iteration limit must be a whole number >= 1, got {iter_limit!r}")
         self._daqp = _module("daqp")
+        self.iter_limit = iter_limit
 
     def solve(self, problem: QuadraticProgram) -> np.ndarray:
         """See :class:`QPBackend`."""
@@ -138,6 +155,7 @@ class DaqpBackend:
             np.ascontiguousarray(problem.h),
             np.full(m, -1e30),
             np.zeros(m, dtype=np.intc),
+            iter_limit=self.iter_limit,
         )
         if flag < 1:
             raise QPError(f"daqp: exit flag {flag}", problem, str(flag))
