@@ -187,7 +187,12 @@ def test_bench_hyper_reports_the_kernel_and_the_pairs() -> None:
         ("velocity", "hqp"),
     }
     for record in records:
-        assert 0.0 < record.kernel_us < record.step_us
+        # the kernel is what solve's Pinocchio and coal calls cost from Python: a part of the
+        # HQP's step, but not of the priority solver's fused step (its C++ calls cost less,
+        # on the pairs its exact skip leaves), which may take less than it
+        assert 0.0 < record.kernel_us and 0.0 < record.step_us
+        if record.solver == "hqp":
+            assert record.kernel_us < record.step_us
         assert record.obstacle_pairs > 0 and record.self_pairs > 0
     text = format_hyper(records)
     assert "kernel [µs]" in text and "target evaluation / kernel" in text

@@ -144,10 +144,17 @@ class Setup:
 
 @dataclass(frozen=True)
 class Comparison:
-    """What :func:`compare` found: the worst relative difference and the kernels that ran."""
+    """What :func:`compare` found: the worst relative difference and the kernels that ran.
+
+    Attributes:
+        worst: The largest relative difference of ``solve`` and of ``evaluate``.
+        calls: The kernel calls of the compiled ``solve``.
+        fused: The states at which ``evaluate`` took the fused step.
+    """
 
     worst: float
     calls: Counter[str]
+    fused: int = 0
 
 
 #: Kernels every compiled evaluation calls: the state's checked copy, the in-plane
@@ -393,7 +400,11 @@ def compare(
     what: str,
     kernels: frozenset[str] = frozenset(),
 ) -> Comparison:
-    """``controller.solve(TIME, q, q̇).x`` compiled against the reference at every state.
+    """``controller.solve(TIME, q, q̇).x`` compiled, and ``evaluate``, against the reference.
+
+    ``evaluate`` takes the fused step (:mod:`toolkit.compiled.fused`) where it covers the
+    controller and the state, and the compiled ``solve`` otherwise; both are held to the
+    reference at every state.
 
     Raises:
         AssertionError: A difference above :data:`TOLERANCE` (relative to max(1, |x_ref|)),
@@ -402,6 +413,7 @@ def compare(
     if not states:
         raise AssertionError(f"{what}: no states")
     worst = 0.0
+    fused = 0
     total: Counter[str] = Counter()
     for k, (q, qd) in enumerate(states):
         with counted_kernels() as calls:
@@ -424,4 +436,16 @@ def compare(
                 f"(scale {scale:.3g}, relative {error:.3g} > {TOLERANCE:g})"
             )
         worst = max(worst, error)
-    return Comparison(worst, total)
+        # evaluate: the fused step where it covers the controller and the state
+        command = np.array(controller.evaluate(TIME, q, qd))
+        # the task-priority controller's record is None after the fused step only
+        covered = getattr(controller, "fused_reason", None) == ""
+        fused += covered and controller.last_solution is None
+        error = float(np.abs(command - reference).max(initial=0.0)) / scale
+        if not (command.shape == reference.shape and error <= TOLERANCE):
+            raise AssertionError(
+                f"{what}, state {k}: evaluate differs from the reference by {error:.3g} "
+                f"(relative; fused step: {getattr(controller, 'fused_reason', 'n/a') or 'taken'})"
+            )
+        worst = max(worst, error)
+    return Comparison(worst, total, fused)

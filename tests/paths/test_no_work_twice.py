@@ -1,5 +1,10 @@
 """One controller evaluation calls each Pinocchio and coal kernel at most once (no work done
-twice), and none that it does not need."""
+twice), and none that it does not need.
+
+``solve`` is counted on the compiled kernels and on the numpy reference (the Python path
+calls Pinocchio's Python functions); ``evaluate`` by the fused step calls none of them (its
+Pinocchio and coal calls are C++ calls inside the one compiled call).
+"""
 
 from __future__ import annotations
 
@@ -60,8 +65,8 @@ def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch, p
     controller = _controller("arm4", 3)
     q, qd = np.array([-1.2, 0.5, -0.4, 0.8]), np.full(4, 0.1)  # clear of every obstacle
     with _on(path):
-        controller.evaluate(0.3, q, qd)  # warm up
-        calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q, qd))
+        controller.solve(0.3, q, qd)  # warm up
+        calls = _count(monkeypatch, lambda: controller.solve(0.3, q, qd))
     once = {
         "forwardKinematics",
         "computeJointJacobians",
@@ -92,9 +97,9 @@ def test_velocity_level_thesis_potential_needs_kinematics_only(
         return original(points)
 
     with _on(path):
-        controller.evaluate(0.3, q)
+        controller.solve(0.3, q)
         monkeypatch.setattr(potential, "_compute", counting)
-        calls = _count(monkeypatch, lambda: controller.evaluate(0.3, q))
+        calls = _count(monkeypatch, lambda: controller.solve(0.3, q))
     once = {
         "forwardKinematics",
         "computeJointJacobians",
@@ -102,3 +107,20 @@ def test_velocity_level_thesis_potential_needs_kinematics_only(
     } | ({"getFrameJacobian"} if path == "reference" else set())
     assert dict(calls) == dict.fromkeys(once, 1)
     assert contours["evaluate"] == 1  # the domain check and the gradient share the contours
+
+
+@pytest.mark.parametrize("potential", ["clearance", "thesis", "manipulability"])
+@pytest.mark.parametrize("level", ["velocity", "acceleration"])
+def test_the_fused_evaluation_calls_no_python_kernel(
+    monkeypatch: pytest.MonkeyPatch, level: str, potential: str
+) -> None:
+    controller = build_controller(arm_model("arm4"), level, potential)  # type: ignore[arg-type]
+    q, qd = np.array([-1.2, 0.5, -0.4, 0.8]), np.full(4, 0.1)
+    expected = controller.solve(0.3, q, qd).x
+    results = []
+    calls = _count(monkeypatch, lambda: results.append(controller.evaluate(0.3, q, qd)))
+    assert controller.fused_reason == "" and controller.last_solution is None  # fused
+    assert dict(calls) == {}
+    np.testing.assert_allclose(
+        results[0], expected, rtol=0, atol=1e-10 * max(1, abs(expected).max())
+    )

@@ -2,7 +2,8 @@
 
 ``tests/paths/harness.py`` holds the cases (presets, the regression's solvers, the
 hierarchical QP, random planar URDFs, third-party files, the hyper-redundant worlds with
-self-contact) and the comparison of ``controller.solve(t, q, q̇).x``, compiled against
+self-contact) and the comparison of ``controller.solve(t, q, q̇).x`` and of
+``controller.evaluate`` (the fused step where it applies), compiled against
 :func:`toolkit.compiled.reference_path`.
 """
 
@@ -12,6 +13,7 @@ import pytest
 
 from tests.paths.harness import CASES, Case, compare, setup
 from toolkit import compiled
+from toolkit.kinematics.configuration import Configuration
 
 
 @pytest.mark.parametrize("case", CASES, ids=[case.id for case in CASES])
@@ -21,3 +23,13 @@ def test_the_compiled_step_equals_the_reference(case: Case) -> None:
     assert len(built.states) == case.states
     comparison = compare(built.controller, built.states, case.id, case.kernels)
     assert comparison.calls.total() >= len(built.states)
+    # evaluate took the fused step where it covers the controller (not at a near-singular
+    # state, nor where a damped first level damps); a controller it does not cover says why
+    reason = getattr(built.controller, "fused_reason", "not the task-priority controller")
+    if reason == "":
+        # (an arm whose tip Jacobian has rank 1 at every state, w = 0, takes the SVD always)
+        model = built.controller.model
+        singular = all(Configuration(model, q).manipulability == 0.0 for q, _ in built.states)
+        assert comparison.fused >= 1 or singular
+    else:
+        assert comparison.fused == 0

@@ -22,10 +22,18 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import NamedTuple
 
+import pinocchio
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+#: The libraries the fused step links that the pin wheel provides (the Makefile's FUSED_LIBS).
+FUSED_LIBRARIES = (
+    "libpinocchio_default.so",
+    "libpinocchio_collision.so",
+    "libcoal.so",
+    "libboost_python*",
+)
 
 
 class Dists(NamedTuple):
@@ -98,8 +106,20 @@ def dists(tmp_path_factory: pytest.TempPathFactory) -> Dists:
     (linux_wheel,) = built.glob("planar_priority_toolkit-*.whl")
     release = tmp_path_factory.mktemp("dist")
     auditwheel = Path(sys.executable).parent / "auditwheel"  # patchelf is beside it
+    # as `make wheel` repairs it: the fused step's Pinocchio, coal and boost.python come from
+    # the pin wheel at run time (found here in the build's pin), never grafted
+    pin_lib = Path(pinocchio.__file__).parents[3]
+    excluded = [f"--exclude={name}" for name in FUSED_LIBRARIES]
     repair = subprocess.run(
-        [str(auditwheel), "repair", "--wheel-dir", str(release), str(linux_wheel)],
+        [
+            str(auditwheel),
+            "repair",
+            f"--ldpaths={pin_lib}",
+            *excluded,
+            "--wheel-dir",
+            str(release),
+            str(linux_wheel),
+        ],
         env={**os.environ, "PATH": f"{auditwheel.parent}{os.pathsep}{os.environ['PATH']}"},
         capture_output=True,
         text=True,
@@ -142,6 +162,10 @@ def test_wheel_holds_the_kernels_and_every_data_file(dists: Dists) -> None:
     assert [f for f in _package_data_files() if f not in names] == []
     compiled = [n for n in names if n.startswith("toolkit/compiled/_step_kernels.")]
     assert sorted(Path(n).suffix for n in compiled) == [".pyi", ".so"]  # the extension, built
+    fused = [n for n in names if n.startswith("toolkit/compiled/_fused_step.")]
+    assert [Path(n).suffix for n in fused] == [".so"]  # the fused C++ step, built
+    # its C++ sources are in the sdist, not the wheel's business beyond the package data
+    assert "toolkit/compiled/fused_step.cpp" in names
     assert "toolkit/py.typed" in names and "toolkit/cli/main.py" in names
     assert not any(
         n.startswith(("tests/", "notebooks/", "planar_priority_toolkit.libs/")) for n in names
@@ -195,6 +219,21 @@ def test_wheel_installs_from_the_index_and_runs_compiled_outside_the_checkout(
     assert Path(kernels.stdout.strip()).is_relative_to(site)
     assert Path(kernels.stdout.strip()).suffix == ".so"
 
+    # the fused step too: built against the pin the index installs, and taken by a controller
+    fused = _run(
+        python,
+        "-c",
+        "from toolkit.compiled import fused; "
+        "from toolkit.bench.evaluation import arm_model, build_controller; "
+        "c = build_controller(arm_model('arm7'), 'acceleration', 'manipulability'); "
+        "print(fused.extension().__file__, repr(c.fused_reason))",
+        cwd=work,
+    )
+    assert fused.returncode == 0, fused.stderr
+    assert fused.stderr == ""  # no warning that the Python path runs instead
+    library, reason = fused.stdout.split()
+    assert Path(library).is_relative_to(site) and reason == "''"
+
     listed = _run(python, "-m", "toolkit", "list", cwd=work)
     assert listed.returncode == 0, listed.stderr
     # the 18 figures of the thesis and every hyper-redundant scenario of the source tree
@@ -213,5 +252,6 @@ def test_wheel_installs_from_the_index_and_runs_compiled_outside_the_checkout(
     assert ran.returncode == 0, ran.stderr
     assert "fig5_3: completed" in ran.stdout
     assert "compiled kernels" not in ran.stderr and "reference path" not in ran.stderr
+    assert "fused control step" not in ran.stderr
     for name in ("metrics.json", "result.npz", "arm.png", "timeseries.png", "animation.html"):
         assert (outputs / name).stat().st_size > 0

@@ -293,9 +293,11 @@ def test_solve_returns_the_command_and_what_each_level_misses() -> None:
     controller = TaskPriorityController(ARM4, tasks, "acceleration")
     solution = controller.solve(t, q, qd)
     assert isinstance(solution, ControllerSolution) and solution.level == "acceleration"
-    assert np.array_equal(solution.x, controller.evaluate(t, q, qd))
     assert solution.details is not None and solution.names == ("tip_position", "potentials")
     assert solution.residuals == controller.last_solution.residuals  # type: ignore[union-attr]
+    # evaluate: the same command, by the fused step (which keeps no record of the levels)
+    np.testing.assert_allclose(controller.evaluate(t, q, qd), solution.x, rtol=0, atol=1e-10)
+    assert controller.fused_reason == "" and controller.last_solution is None
     assert solution.residuals[0] < 1e-9 < solution.residuals[1]  # the tip met, then the rest
     with pytest.raises(dataclasses.FrozenInstanceError):
         solution.x = np.zeros(4)  # type: ignore[misc]
@@ -309,13 +311,24 @@ def test_solve_returns_the_command_and_what_each_level_misses() -> None:
     assert max(solution.residuals) < 1e-8  # the bounds held and the tip met
 
 
-def test_the_simulator_takes_the_command_from_solve() -> None:
-    class SolveOnly(TaskPriorityController):
+def test_the_simulator_takes_the_command_from_evaluate() -> None:
+    # evaluate is the command alone (the fused step where it applies); solve also records
+    # every level, for whoever reads that record: the simulator does not
+    calls = {"evaluate": 0, "solve": 0}
+
+    class Counted(TaskPriorityController):
         def evaluate(self, t: float, q: object, qd: object = None) -> np.ndarray:
-            raise AssertionError("the simulator calls solve")
+            calls["evaluate"] += 1
+            return super().evaluate(t, q, qd)  # type: ignore[arg-type]
+
+        def solve(self, t: float, q: object, qd: object = None) -> ControllerSolution:
+            calls["solve"] += 1
+            return super().solve(t, q, qd)  # type: ignore[arg-type]
 
     q0 = toolkit.preset("arm3").q0_array
     line = straight_line(_tip(ARM3, q0), _tip(ARM3, q0) + [0.0, -0.1], 0.2)
-    controller = SolveOnly(ARM3, [TipPositionTask(line, gain=5.0)], "velocity")
+    controller = Counted(ARM3, [TipPositionTask(line, gain=5.0)], "velocity")
     result = Simulator(controller, SimulationSettings(0.2, dt=1e-2, samples=4), line).run(q0)
     assert result.status.completed and result.steps == 20
+    assert calls["evaluate"] >= 4 * 20  # every RK4 stage
+    assert calls["solve"] == calls["evaluate"]  # not fused (one task): each evaluate solved

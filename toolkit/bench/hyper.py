@@ -12,8 +12,9 @@ near the start (a seeded perturbation of q₀ and q̇), on the CPU clock of the 
 Each row also gives its kernel: the time spent inside Pinocchio's and coal's own functions
 (forward kinematics, Jacobians, placements, ``computeDistances``, the dynamics), measured
 in a second pass over the same states with every function of the ``pinocchio`` and ``coal``
-modules timed where it is called; the evaluation less the kernel is the toolkit's own
-Python and numpy. And the pairs evaluated: how many link–obstacle and link–link pairs the
+modules timed where it is called, by the controller's ``solve`` (the Python path, on the C
+kernels: the fused step of ``evaluate`` calls the same algorithms in C++, where they cannot
+be timed from here). And the pairs evaluated: how many link–obstacle and link–link pairs the
 broad phase handed to coal (the median over the states).
 
 The growth exponent from n = 10 to n = 100 is
@@ -160,6 +161,7 @@ def bench_hyper(
     """
     rng = np.random.default_rng(0)
     calls: dict[tuple[int, str, str], Callable[[int], object]] = {}
+    solves: dict[tuple[int, str, str], Callable[[int], object]] = {}
     setups: dict[tuple[int, str, str], RunSetup] = {}
     for n in sizes:
         q = rng.normal(0.0, 0.2 / n, (STATES, n))
@@ -175,11 +177,16 @@ def bench_hyper(
                     i = k % STATES
                     return c.evaluate(0.3, q[i]) if qd is None else c.evaluate(0.3, q[i], qd[i])
 
+                def solved(k: int, c: Any = controller, q: Any = states, qd: Any = rates) -> object:
+                    i = k % STATES
+                    return c.solve(0.3, q[i]) if qd is None else c.solve(0.3, q[i], qd[i])
+
                 calls[(n, level, solver)] = call
+                solves[(n, level, solver)] = solved
                 setups[(n, level, solver)] = setup
     with single_threaded_blas():
         times = interleaved(calls, repeat, THREAD_CPU, warmup=2)
-        kernels, pairs = _kernels(calls, setups, repeat)
+        kernels, pairs = _kernels(solves, setups, repeat)
     return [
         HyperRecord(
             world,
@@ -202,8 +209,12 @@ def _kernels(
 ) -> tuple[dict[tuple[int, str, str], float], dict[tuple[int, str, str], tuple[int, int]]]:
     """The median kernel [µs] and the median pairs given to coal, per row (second pass).
 
-    Interleaved as the first pass is (sample k of every row, then k + 1), so that the kernel
-    runs with the caches as the evaluation it is compared with does.
+    ``calls`` are the rows' ``solve`` at the same states: the Python path (on the C kernels),
+    which makes its Pinocchio and coal calls through their Python functions, so that they can
+    be timed; the fused step makes the same algorithms' calls in C++, on the pairs its own
+    exact skip leaves (fewer than the broad phase hands to coal: a self pair whose bounding
+    circles are d₀ apart is not asked for). Interleaved as the first pass is (sample k of
+    every row, then k + 1).
     """
     inside: dict[tuple[int, str, str], list[float]] = {key: [] for key in calls}
     counts: dict[tuple[int, str, str], list[tuple[int, int]]] = {key: [] for key in calls}

@@ -552,6 +552,67 @@ class CollisionScene:
             heights.append(float((frame[:3, :3] @ center + frame[:3, 3]) @ normal))
         return np.array(heights)
 
+    def obstacle_pair_bounds(self) -> tuple[tuple[int, int, float, float, float, float], ...]:
+        """The link–obstacle collision pairs of the active obstacles, link-major, with bounds.
+
+        Per pair: its index in :attr:`geometry_model`'s collision pairs, the Pinocchio joint
+        that carries the link, the link capsule's bounding radius [m] (about its centre),
+        and the obstacle's bounding centre (x, y) and radius [m] (the broad phase's far
+        bounds; the fused step skips a pair whose bounds are d₀ apart).
+        """
+        obstacles = len(self.obstacles)
+        rows = []
+        for link, capsule in enumerate(self.capsules):
+            for k, obstacle in enumerate(self.obstacles):
+                if obstacle.active:
+                    cx, cy = self._obstacle_centers[k].tolist()
+                    bound = float(self._obstacle_bounds[k])
+                    rows.append(
+                        (
+                            link * obstacles + k,
+                            int(capsule.joint_id),
+                            float(self._link_bounds[link]),
+                            cx,
+                            cy,
+                            bound,
+                        )
+                    )
+        return tuple(rows)
+
+    def self_pair_bounds(
+        self,
+    ) -> tuple[tuple[int, int, int, int, int, float, float, float, int, float], ...]:
+        """The self pairs (:attr:`self_pairs`' order, i-major) with their joints and bounds.
+
+        Per pair (i, j): its index in :attr:`self_geometry_model`'s collision pairs, the
+        geometry ids of capsules i and j there, the Pinocchio joints that carry links i and
+        j, the capsules' bounding radii (half-length plus radius, about their centres) [m],
+        the pair's distance with every joint at zero (:attr:`self_rest_distances`) [m],
+        whether both capsules lie in one plane (1) or not (0), and the depth r_i + r_j less
+        the broad phase's padding [m]: an answer of two coplanar capsules at −that or deeper
+        is two crossing links, found again in closed form. The fused step skips a pair
+        whose bounding circles are its influence distance apart.
+        """
+        rows = []
+        for k, (i, j) in enumerate(self._self_pairs.tolist()):
+            pair = int(self._self_model[k])
+            collision = self.self_geometry_model.collisionPairs[pair]
+            rows.append(
+                (
+                    pair,
+                    int(collision.first),
+                    int(collision.second),
+                    int(self.capsules[i].joint_id),
+                    int(self.capsules[j].joint_id),
+                    float(self._link_bounds[i]),
+                    float(self._link_bounds[j]),
+                    float(self._self_rest[k]),
+                    int(bool(self._self_coplanar[k])),
+                    float(self._link_radii[i] + self._link_radii[j] - self._pad),
+                )
+            )
+        return tuple(rows)
+
     def make_geometry_data(
         self, geometry_model: pin.GeometryModel | None = None
     ) -> pin.GeometryData:

@@ -119,6 +119,11 @@ def kernels() -> ModuleType | None:
     return _module
 
 
+def reference_active() -> bool:
+    """Whether the reference path is on (inside :func:`reference_path`, or by the environment)."""
+    return bool(_reference_depth or _reference_by_environment)
+
+
 @contextmanager
 def reference_path() -> Iterator[None]:
     """Run the block on the numpy reference path (nestable; not thread-local)."""

@@ -126,6 +126,27 @@ class Configuration:
         pin.computeJointJacobians(model, data)
         pin.updateFramePlacements(model, data)
 
+    def _adopt(self, q: np.ndarray, qd: np.ndarray) -> None:
+        """Move to a state whose kinematics are already in :attr:`data`: caches cleared.
+
+        For the fused step (:mod:`toolkit.compiled.fused`), which computes the forward
+        kinematics with q̇, the joint Jacobians and the frame placements of :meth:`update`
+        on this state's own ``data`` in its call, and hands back q and q̇ as read-only
+        float64 copies of n finite entries (what :meth:`update` would have made of them).
+
+        Args:
+            q: θ [rad or m], read-only, (n,).
+            qd: θ̇ [rad/s or m/s], read-only, (n,).
+        """
+        self.q = q
+        self.qd = qd
+        cache = self.__dict__
+        computed: list[str] = cache[COMPUTED]
+        for key in computed:
+            cache.pop(key, None)
+        computed.clear()
+        self._memo.clear()
+
     def cached(self, key: Hashable, compute: Callable[[], _T]) -> _T:
         """``compute()`` once per state, kept until the next :meth:`update`.
 

@@ -114,6 +114,36 @@ class ThesisObstaclePotential:
             np.column_stack([self._r00, self._r01, self._r10, self._r11]).reshape(-1, 4)
         )
 
+    def contour_constants(self) -> tuple[tuple[float, ...], ...]:
+        """The constants of each C_o (5.15), one row per active obstacle in order.
+
+        (0, c₁, c₂, R₀₀, R₀₁, R₁₀, R₁₁, 2/L, 2/H) for a rectangle (centre [m], rotation
+        plane ← rectangle, inverse half sizes [1/m]) and (1, c₁, c₂, 1/r², 0, 0, 0, 0, 0) for
+        a circle: the numbers this potential evaluates (the fused step reads them).
+        """
+        rows: list[tuple[float, ...]] = [()] * len(self.obstacles)
+        for r, column in enumerate(self._rectangles.tolist()):
+            rotation = self._rotations[r].tolist()
+            rows[column] = (
+                0.0,
+                *self._rectangle_centers[r].tolist(),
+                *rotation,
+                *self._inverse_half[r].tolist(),
+            )
+        for c, column in enumerate(self._circles.tolist()):
+            inverse = float(self._inverse_r2[c])
+            rows[column] = (
+                1.0,
+                *self._circle_centers[c].tolist(),
+                inverse,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            )
+        return tuple(rows)
+
     def _evaluate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """C_o and ∂C_o/∂p at every point and obstacle: (P, O) and (P, O, 2) [1/m].
 

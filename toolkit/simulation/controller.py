@@ -16,9 +16,11 @@ import numpy as np
 import numpy.typing as npt
 
 from toolkit.collision.scene import CollisionScene
+from toolkit.compiled.switch import reference_active
 from toolkit.errors import InputError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
+from toolkit.simulation.fused_plan import FusedPlan
 from toolkit.solver.priority import PrioritySolution, PrioritySolver
 from toolkit.solver.rows import TaskRows
 from toolkit.tasks.base import Task
@@ -96,8 +98,11 @@ class TaskPriorityController:
         self.scene = scene
         self.state = Configuration(model, np.zeros(model.dof), scene=scene)
         self._n = model.dof
-        #: The priority solver's record of the last :meth:`solve` (None before the first).
+        #: The priority solver's record of the last :meth:`solve` (None before the first, and
+        #: after an :meth:`evaluate` by the fused step).
         self.last_solution: PrioritySolution | None = None
+        #: The fused step, made for the tasks and solver as they are (again when they change).
+        self._fused = FusedPlan()
 
     def task_levels(self, t: float) -> list[TaskRows]:
         """One level per task at the current state and time t, highest priority first.
@@ -121,9 +126,27 @@ class TaskPriorityController:
     def evaluate(self, t: float, q: npt.ArrayLike, qd: npt.ArrayLike | None = None) -> np.ndarray:
         """θ̇ (velocity level) or θ̈ (acceleration level) at time t and state (q, q̇).
 
-        The command of :meth:`solve`.
+        The command of :meth:`solve`, in one compiled call where the fused step covers this
+        controller and state (:mod:`toolkit.compiled.fused`; :attr:`fused_reason` says why
+        not); then :attr:`last_solution` is None, and :attr:`state` is at (q, q̇) as after
+        :meth:`solve`.
         """
+        fused = self._fused
+        if not fused.current(self):
+            fused.plan(self)
+        if fused.step is not None and not reference_active():
+            x = fused.step.evaluate(t, q, qd)
+            if x is not None:
+                self.last_solution = None
+                return x
         return self.solve(t, q, qd).x
+
+    @property
+    def fused_reason(self) -> str:
+        """Why :meth:`evaluate` does not take the fused step ("" where it does)."""
+        if not self._fused.current(self):
+            self._fused.plan(self)
+        return self._fused.reason
 
     def solve(
         self, t: float, q: npt.ArrayLike, qd: npt.ArrayLike | None = None

@@ -207,9 +207,9 @@ class Simulator:
         n = self.n
         try:
             if self.controller.level == "velocity":
-                dx = self.controller.solve(t, x).x
+                dx = self.controller.evaluate(t, x)
             else:
-                qdd = self.controller.solve(t, x[:n], x[n:]).x
+                qdd = self.controller.evaluate(t, x[:n], x[n:])
                 dx = np.concatenate([x[n:], qdd])
         except PotentialDomainError as error:
             raise _StageError(

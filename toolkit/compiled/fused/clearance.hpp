@@ -1,0 +1,343 @@
+// The clearance barrier on coal's signed distances (toolkit/potentials/clearance.py,
+// toolkit/collision/scene.py): the link–obstacle pairs, and the link–link (self) pairs of a
+// scene that avoids self-contact,
+//
+//   ∂P_c/∂q = Σ_{pairs: d < d₀ₖ} −η (1/d − 1/d₀ₖ)/d² ∂d/∂q
+//
+// with d₀ₖ = d₀ for an obstacle pair, min(d₀, s_ij) for a self pair (s_ij its distance with
+// every joint at zero), and
+//
+//   obstacle pair:  ∂d/∂q = −nᵀ J_{p₁}(q)                 (p₁ on the link, n towards the obstacle)
+//   self pair:      ∂d/∂q = nᵀ (J_{p_j}(q) − J_{p_i}(q))   (p_i coal's witness on link i,
+//                                                          p_j = p_i + d n, n from i to j)
+//
+// J_p from the world joint Jacobian: −(n·v_k + (p × n)·ω_k) for the joints k before the
+// link's joint (distance_gradients of step_kernels.c); the self pair's row is the one of p_i
+// on link i less the one of p_j on link j (_self_gradients of scene.py). The terms are summed
+// in the reference's order: the obstacle pairs link-major, then the self pairs i-major.
+//
+// Each pair is computed by Pinocchio's computeDistance with the scene's own distance requests
+// (make_geometry_data), in geometry data of the step's own (one for the obstacle pairs, one
+// for the self pairs). A pair whose bounding circles (a capsule's centre and half-length plus
+// radius; an obstacle's centre and farthest vertex) are d₀ₖ or more apart cannot act
+// (d ≥ that gap) and is not computed. The pairs that could act are found without a test per
+// pair: per link, the obstacles are sorted by their centres' x, and only those whose x lies
+// within the link's bound + the largest obstacle bound + d₀ are tested; the links are sorted
+// by their centres' x at every call, and only the self pairs whose centres' x are within
+// both bounds + d₀ are tested (a sweep along x; |Δx| above that bound puts the circles more
+// than d₀ apart). Where the reference would take another branch — an answer that fails the
+// scene's checks (not finite, |d| ≥ 10¹², a normal not unit; off the plane for an obstacle
+// pair or for two coplanar capsules; two coplanar capsules crossing: d ≤ −(r_i + r_j) + pad;
+// the closed form of the scene applies), coal throwing — the step returns NOT_CLOSED_FORM;
+// a pair with d ≤ 0 is OUTSIDE_DOMAIN.
+#pragma once
+
+#include <pinocchio/algorithm/geometry.hpp>
+#include <pinocchio/collision/distance.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "planar_state.hpp"
+#include "priority.hpp"
+
+namespace fused {
+
+// One (link, active obstacle) pair of the scene's geometry model.
+struct ClearancePair {
+  pin::PairIndex pair = 0;    // its collision pair (link-major: link · O + obstacle)
+  int joint = 0;              // the link's Pinocchio joint (columns < it move the link)
+  double link_bound = 0.0;    // the capsule's half-length plus radius [m]
+  double cx = 0.0, cy = 0.0;  // the obstacle's bounding centre in the plane [m]
+  double bound = 0.0;         // its bounding radius [m]
+};
+
+// One self pair (i, j), i < j − 1, of the scene's self geometry model.
+struct SelfPair {
+  pin::PairIndex pair = 0;        // its collision pair in the self geometry model
+  int first = 0, second = 0;      // the geometry ids of capsules i and j there
+  int joint_i = 0, joint_j = 0;   // the links' Pinocchio joints
+  double bound_i = 0.0, bound_j = 0.0;  // the capsules' half-length plus radius [m]
+  double reach = 0.0;             // d₀ₖ = min(d₀, s_ij) [m]
+  bool coplanar = true;           // both capsules in one plane
+  double crossing = 0.0;          // r_i + r_j less the scene's padding [m]
+};
+
+// A pair that acts, kept until the terms are summed in the reference's order.
+struct Acting {
+  std::size_t key = 0;            // obstacle pairs: their position; self pairs: P_O + index
+  double weight = 0.0;            // −η (1/d − 1/d₀ₖ)/d² [J/m]
+  int joint_i = 0, joint_j = 0;   // the joints before which p_i (and p_j) move
+  bool self = false;
+  double normal[3] = {0.0, 0.0, 0.0};
+  double point_i[3] = {0.0, 0.0, 0.0};  // p₁, or p_i
+  double point_j[3] = {0.0, 0.0, 0.0};  // p_j = p_i + d n (self pairs)
+  bool operator<(const Acting &other) const { return key < other.key; }
+};
+
+struct Clearance {
+  const pin::GeometryModel *geometry = nullptr;  // the scene's (owned by its Python object)
+  pin::GeometryData *geometry_data = nullptr;    // the step's own (make_geometry_data)
+  double influence = 0.15;                       // d₀ [m]
+  std::vector<ClearancePair> pairs;
+  // The self pairs (none: the scene does not avoid self-contact, or has none).
+  const pin::GeometryModel *self_geometry = nullptr;
+  pin::GeometryData *self_data = nullptr;
+  std::vector<SelfPair> self_pairs;
+  static constexpr double IMPLAUSIBLE = 1e12;    // _IMPLAUSIBLE of scene.py [m]
+  static constexpr double IN_PLANE = 1e-3;       // _IN_PLANE of scene.py
+
+  // Made by prepare(): per link (the pairs' links, in order) its range of `pairs`, the
+  // positions in it sorted by the obstacle's x, and the largest obstacle bound.
+  struct LinkRange {
+    std::size_t begin = 0, end = 0;
+    double largest = 0.0;
+  };
+  std::vector<LinkRange> ranges;
+  std::vector<std::size_t> by_x;   // positions into `pairs`, sorted by cx within each range
+  std::vector<double> sorted_cx;   // cx of by_x
+  double obstacle_scale = 0.0;     // the largest |c_x| + |c_y| + bound of an obstacle [m]
+  // Self pairs: the self model's capsules (geometry ids), their bounds, the table of pairs.
+  std::vector<int> capsules;
+  std::vector<double> capsule_bound;
+  std::vector<int> table;          // [a · C + b]: the self pair of capsules a < b, or −1
+  double largest_capsule = 0.0;
+  // Work.
+  std::vector<double> centre;      // (C, 2) the capsules' centres in the plane [m]
+  std::vector<int> order;          // the capsules sorted by centre x
+  std::vector<Acting> acting;
+
+  // Makes the search structures (after the pairs are set).
+  void prepare() {
+    ranges.clear();
+    for (std::size_t k = 0; k < pairs.size(); k++) {
+      const std::size_t link = geometry->collisionPairs[pairs[k].pair].first;
+      if (ranges.empty() || geometry->collisionPairs[pairs[ranges.back().begin].pair].first != link)
+        ranges.push_back({k, k, 0.0});
+      ranges.back().end = k + 1;
+      ranges.back().largest = std::max(ranges.back().largest, pairs[k].bound);
+      obstacle_scale = std::max(
+          obstacle_scale, std::fabs(pairs[k].cx) + std::fabs(pairs[k].cy) + pairs[k].bound);
+    }
+    by_x.resize(pairs.size());
+    sorted_cx.resize(pairs.size());
+    for (const LinkRange &r : ranges) {
+      for (std::size_t k = r.begin; k < r.end; k++) by_x[k] = k;
+      std::sort(by_x.begin() + r.begin, by_x.begin() + r.end,
+                [this](std::size_t a, std::size_t b) { return pairs[a].cx < pairs[b].cx; });
+      for (std::size_t k = r.begin; k < r.end; k++) sorted_cx[k] = pairs[by_x[k]].cx;
+    }
+    capsules.clear();
+    capsule_bound.clear();
+    table.clear();
+    if (self_pairs.empty()) return;
+    int count = 0;
+    for (const SelfPair &p : self_pairs) count = std::max(count, std::max(p.first, p.second) + 1);
+    capsule_bound.assign(count, 0.0);
+    std::vector<bool> used(count, false);
+    for (const SelfPair &p : self_pairs) {
+      capsule_bound[p.first] = p.bound_i;
+      capsule_bound[p.second] = p.bound_j;
+      used[p.first] = used[p.second] = true;
+    }
+    for (int c = 0; c < count; c++)
+      if (used[c]) {
+        capsules.push_back(c);
+        largest_capsule = std::max(largest_capsule, capsule_bound[c]);
+      }
+    table.assign(static_cast<std::size_t>(count) * count, -1);
+    for (std::size_t k = 0; k < self_pairs.size(); k++) {
+      const int a = std::min(self_pairs[k].first, self_pairs[k].second);
+      const int b = std::max(self_pairs[k].first, self_pairs[k].second);
+      table[static_cast<std::size_t>(a) * count + b] = static_cast<int>(k);
+    }
+    centre.assign(2 * static_cast<std::size_t>(count), 0.0);
+    order = capsules;
+  }
+
+  // coal's answer of one pair; NOT_CLOSED_FORM when coal throws.
+  static Status distance(const pin::GeometryModel &model, pin::GeometryData &data,
+                         pin::PairIndex pair, const coal::DistanceResult *&result) {
+    try {
+      result = &pin::computeDistance(model, data, pair);
+    } catch (const std::exception &) {
+      return NOT_CLOSED_FORM;
+    }
+    return SOLVED;
+  }
+
+  // Whether the normal is unit [and in the plane, where asked]: the scene's checks.
+  static bool plausible(double d, const coal::Vec3s &normal, const Eigen::Vector3d &N,
+                        bool in_plane) {
+    const double norm = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] +
+                                  normal[2] * normal[2]);
+    if (!(std::isfinite(d) && std::fabs(d) < IMPLAUSIBLE && std::fabs(norm - 1.0) < 1e-6))
+      return false;
+    return !in_plane ||
+           std::fabs(normal[0] * N[0] + normal[1] * N[1] + normal[2] * N[2]) <= IN_PLANE;
+  }
+
+  Status obstacle_pairs(const Plane &plane, double margin) {
+    const Eigen::Vector3d &N = plane.normal;
+    for (const LinkRange &r : ranges) {
+      const ClearancePair &head = pairs[r.begin];
+      const pin::CollisionPair &link_pair = geometry->collisionPairs[head.pair];
+      double center[2];
+      plane.to_plane(geometry_data->oMg[link_pair.first].translation(), center);
+      const double window = head.link_bound + r.largest + influence + margin;
+      const auto first = sorted_cx.begin() + r.begin, last = sorted_cx.begin() + r.end;
+      for (auto it = std::lower_bound(first, last, center[0] - window);
+           it != last && *it <= center[0] + window; ++it) {
+        const std::size_t k = by_x[static_cast<std::size_t>(it - sorted_cx.begin())];
+        const ClearancePair &p = pairs[k];
+        const double dx = p.cx - center[0], dy = p.cy - center[1];
+        const double gap = std::sqrt(dx * dx + dy * dy) - p.link_bound - p.bound;
+        const double pad = 1e-9 * (1.0 + std::fabs(center[0]) + std::fabs(center[1]) +
+                                   std::fabs(p.cx) + std::fabs(p.cy) + p.link_bound + p.bound);
+        if (gap - pad >= influence) continue;  // d ≥ gap ≥ d₀: the pair does not act
+        const coal::DistanceResult *result = nullptr;
+        if (distance(*geometry, *geometry_data, p.pair, result) != SOLVED) return NOT_CLOSED_FORM;
+        const double d = result->min_distance;
+        const coal::Vec3s &normal = result->normal;
+        if (!plausible(d, normal, N, true)) return NOT_CLOSED_FORM;
+        if (!(d > 0.0)) return OUTSIDE_DOMAIN;
+        if (!(d < influence)) continue;
+        Acting a;
+        a.key = k;
+        a.weight = -gain_ * (1.0 / d - 1.0 / influence) / (d * d);
+        a.joint_i = p.joint;
+        const coal::Vec3s &point = result->nearest_points[0];
+        for (int c = 0; c < 3; c++) {
+          a.normal[c] = normal[c];
+          a.point_i[c] = point[c];
+        }
+        acting.push_back(a);
+      }
+    }
+    return SOLVED;
+  }
+
+  Status self_contact(const Plane &plane, double margin) {
+    const Eigen::Vector3d &N = plane.normal;
+    const std::size_t count = capsule_bound.size();
+    for (int c : capsules) plane.to_plane(self_data->oMg[c].translation(), &centre[2 * c]);
+    // The order of the last call is nearly sorted: insertion sort.
+    for (std::size_t k = 1; k < order.size(); k++) {
+      const int c = order[k];
+      std::size_t m = k;
+      for (; m > 0 && centre[2 * order[m - 1]] > centre[2 * c]; m--) order[m] = order[m - 1];
+      order[m] = c;
+    }
+    for (std::size_t u = 0; u < order.size(); u++) {
+      const int a = order[u];
+      const double xa = centre[2 * a], ya = centre[2 * a + 1];
+      const double window = capsule_bound[a] + largest_capsule + influence + margin;
+      for (std::size_t w = u + 1; w < order.size() && centre[2 * order[w]] - xa <= window; w++) {
+        const int b = order[w];
+        const int index = table[static_cast<std::size_t>(std::min(a, b)) * count + std::max(a, b)];
+        if (index < 0) continue;
+        const SelfPair &p = self_pairs[static_cast<std::size_t>(index)];
+        const double xb = centre[2 * b], yb = centre[2 * b + 1];
+        const double dx = xb - xa, dy = yb - ya;
+        const double gap = std::sqrt(dx * dx + dy * dy) - p.bound_i - p.bound_j;
+        const double pad = 1e-9 * (1.0 + std::fabs(xa) + std::fabs(ya) + std::fabs(xb) +
+                                   std::fabs(yb) + p.bound_i + p.bound_j);
+        if (gap - pad >= p.reach) continue;  // d ≥ gap ≥ d₀ₖ: the pair does not act
+        const coal::DistanceResult *result = nullptr;
+        if (distance(*self_geometry, *self_data, p.pair, result) != SOLVED) return NOT_CLOSED_FORM;
+        const double d = result->min_distance;
+        const coal::Vec3s &normal = result->normal;
+        if (!plausible(d, normal, N, p.coplanar)) return NOT_CLOSED_FORM;
+        if (p.coplanar && d <= -p.crossing) return NOT_CLOSED_FORM;  // two crossing links
+        if (!(d > 0.0)) return OUTSIDE_DOMAIN;
+        if (!(d < p.reach)) continue;
+        Acting act;
+        act.key = pairs.size() + static_cast<std::size_t>(index);
+        act.weight = -gain_ * (1.0 / d - 1.0 / p.reach) / (d * d);
+        act.self = true;
+        act.joint_i = p.joint_i;
+        act.joint_j = p.joint_j;
+        const coal::Vec3s &point = result->nearest_points[0];
+        for (int c = 0; c < 3; c++) {
+          act.normal[c] = normal[c];
+          act.point_i[c] = point[c];
+          act.point_j[c] = point[c] + d * normal[c];  // p₂ = p₁ + d n, as the scene forms it
+        }
+        acting.push_back(act);
+      }
+    }
+    return SOLVED;
+  }
+
+  // Adds ∂P_c/∂q [J/rad] (gain η [J m²]) to `total` (n).
+  Status add_gradient(const pin::Model &model, const pin::Data &data, const Plane &plane,
+                      double gain, std::vector<double> &total) {
+    gain_ = gain;
+    acting.clear();
+    pin::updateGeometryPlacements(model, data, *geometry, *geometry_data);
+    // Far above any bound's rounding (the pads of the per-pair tests are 1e-9 of the scale).
+    double scale = obstacle_scale;
+    if (!self_pairs.empty()) {
+      pin::updateGeometryPlacements(model, data, *self_geometry, *self_data);
+      for (int c : capsules) {
+        const auto &x = self_data->oMg[c].translation();
+        scale = std::max(scale, std::fabs(x[0]) + std::fabs(x[1]) + std::fabs(x[2]));
+      }
+      scale += largest_capsule;
+    }
+    for (const LinkRange &r : ranges) {
+      const auto &x = geometry_data->oMg[geometry->collisionPairs[pairs[r.begin].pair].first]
+                          .translation();
+      scale = std::max(scale, std::fabs(x[0]) + std::fabs(x[1]) + std::fabs(x[2]) +
+                                  pairs[r.begin].link_bound);
+    }
+    const double margin = 4e-9 * (1.0 + 2.0 * scale);
+    Status status = obstacle_pairs(plane, margin);
+    if (status != SOLVED) return status;
+    if (!self_pairs.empty()) {
+      status = self_contact(plane, margin);
+      if (status != SOLVED) return status;
+    }
+    std::sort(acting.begin(), acting.end());
+    const int n = model.nv;
+    const auto &J = data.J;
+    for (const Acting &a : acting) {
+      // p × n, as numpy's cross.
+      const double *nm = a.normal;
+      const double *p = a.point_i;
+      const double c0 = p[1] * nm[2] - p[2] * nm[1];
+      const double c1 = p[2] * nm[0] - p[0] * nm[2];
+      const double c2 = p[0] * nm[1] - p[1] * nm[0];
+      const int top_i = a.joint_i < n ? a.joint_i : n;
+      if (!a.self) {
+        for (int j = 0; j < top_i; j++) {
+          const double linear = nm[0] * J(0, j) + nm[1] * J(1, j) + nm[2] * J(2, j);
+          const double angular = c0 * J(3, j) + c1 * J(4, j) + c2 * J(5, j);
+          total[j] += a.weight * -(linear + angular);
+        }
+        continue;
+      }
+      const double *q = a.point_j;
+      const double e0 = q[1] * nm[2] - q[2] * nm[1];
+      const double e1 = q[2] * nm[0] - q[0] * nm[2];
+      const double e2 = q[0] * nm[1] - q[1] * nm[0];
+      const int top_j = a.joint_j < n ? a.joint_j : n;
+      for (int j = 0; j < std::max(top_i, top_j); j++) {
+        const double linear = nm[0] * J(0, j) + nm[1] * J(1, j) + nm[2] * J(2, j);
+        const double lower = j < top_i ? -(linear + (c0 * J(3, j) + c1 * J(4, j) + c2 * J(5, j)))
+                                       : 0.0;
+        const double upper = j < top_j ? -(linear + (e0 * J(3, j) + e1 * J(4, j) + e2 * J(5, j)))
+                                       : 0.0;
+        total[j] += a.weight * (lower - upper);
+      }
+    }
+    return SOLVED;
+  }
+
+ private:
+  double gain_ = 1.0;
+};
+
+}  // namespace fused

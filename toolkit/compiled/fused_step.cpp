@@ -1,0 +1,512 @@
+// The fused control step (module toolkit.compiled._fused_step): one call per evaluation of
+// a task-priority controller, on Pinocchio's own C++ (fused/step.hpp).
+//
+// The boundary (toolkit/compiled/fused.py builds the step and calls it):
+//
+//   make(model, data, spec) -> step        a pin.Model and the state's pin.Data (taken by
+//                                          reference: the caller keeps both alive) and the
+//                                          controller's constants (fused.py, _spec)
+//   evaluate(step, t, q, qd, desired)      (x, q, qd): the command and read-only copies of
+//                                          the state; or an int status where the Python
+//                                          path must run (fused/priority.hpp, Status)
+//
+// It reads only what it can read exactly: q, q̇ (and a given sample of the path) must be
+// one-dimensional float64 ndarrays in native byte order, C-contiguous and aligned, with n
+// finite entries within ±bound, and t a Python float; anything else (a list, another dtype
+// or byte order, a strided view, a NaN) is NOT_TAKEN, and the Python path converts or
+// refuses it as it does for every caller. Nothing here raises on numbers.
+//
+// Built by setup.py with the pin wheel's headers and library, Eigen from cmeel-eigen,
+// boost.python only to take the pin.Model and pin.Data out of their Python objects. No FMA
+// (-ffp-contract=off): each formula is the reference's, in its order where it matters.
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+
+#include <boost/python.hpp>
+#include <pinocchio/config.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "fused/step.hpp"
+
+namespace bp = boost::python;
+namespace pin = pinocchio;
+
+// The interface version: toolkit/compiled/fused.py refuses a build with another one.
+static const int ABI = 1;
+static const char *const CAPSULE = "toolkit.compiled._fused_step.Step";
+
+namespace {
+
+struct Owned {
+  fused::Step step;
+  double bound = 1e6;  // MAX_STATE of toolkit/kinematics/state_cache.py
+  // The Python objects the step reads by reference (a clearance term's geometry model and
+  // data): kept alive as long as the step.
+  std::vector<PyObject *> kept;
+  ~Owned() {
+    for (PyObject *object : kept) Py_DECREF(object);
+  }
+};
+
+template <class T>
+T *extract_ref(PyObject *object, const char *what, const char *type = nullptr) {
+  try {
+    bp::extract<T &> found{bp::object(bp::handle<>(bp::borrowed(object)))};
+    if (found.check()) return &found();
+  } catch (const bp::error_already_set &) {
+    PyErr_Clear();
+  }
+  PyErr_Format(PyExc_TypeError, "make: %s is not a %s", what,
+               type ? type : (what[0] == 'm' ? "pinocchio.Model" : "pinocchio.Data"));
+  return nullptr;
+}
+
+// n doubles of a sequence into out; false with a ValueError otherwise.
+bool doubles(PyObject *sequence, Py_ssize_t n, double *out, const char *what) {
+  PyObject *fast = PySequence_Fast(sequence, what);
+  if (!fast) return false;
+  if (PySequence_Fast_GET_SIZE(fast) != n) {
+    PyErr_Format(PyExc_ValueError, "make: %s must have %zd numbers", what, n);
+    Py_DECREF(fast);
+    return false;
+  }
+  for (Py_ssize_t i = 0; i < n; i++) {
+    out[i] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(fast, i));
+    if (out[i] == -1.0 && PyErr_Occurred()) {
+      Py_DECREF(fast);
+      return false;
+    }
+  }
+  Py_DECREF(fast);
+  return true;
+}
+
+// n integers of a sequence into out, each in [0, limit); false with an exception otherwise.
+bool indices(PyObject *sequence, Py_ssize_t n, long limit, std::vector<long> &out,
+             const char *what) {
+  PyObject *fast = PySequence_Fast(sequence, what);
+  if (!fast) return false;
+  if (n >= 0 && PySequence_Fast_GET_SIZE(fast) != n) {
+    PyErr_Format(PyExc_ValueError, "make: %s must have %zd entries", what, n);
+    Py_DECREF(fast);
+    return false;
+  }
+  out.clear();
+  for (Py_ssize_t i = 0; i < PySequence_Fast_GET_SIZE(fast); i++) {
+    const long value = PyLong_AsLong(PySequence_Fast_GET_ITEM(fast, i));
+    if (value == -1 && PyErr_Occurred()) {
+      Py_DECREF(fast);
+      return false;
+    }
+    if (value < 0 || value >= limit) {
+      PyErr_Format(PyExc_ValueError, "make: an entry of %s is outside [0, %ld)", what, limit);
+      Py_DECREF(fast);
+      return false;
+    }
+    out.push_back(value);
+  }
+  Py_DECREF(fast);
+  return true;
+}
+
+// A THESIS payload: (midpoint frames, their joints, obstacles), each obstacle
+// (circle, c_x, c_y, r₀₀, r₀₁, r₁₀, r₁₁, 2/L, 2/H) or (1, c_x, c_y, 1/r², 0, …).
+bool thesis_payload(PyObject *payload, const pin::Model &model, fused::ThesisObstacle &out) {
+  PyObject *oframes, *oparents, *oobstacles;
+  if (!PyArg_ParseTuple(payload, "OOO", &oframes, &oparents, &oobstacles)) return false;
+  std::vector<long> frames, parents;
+  if (!indices(oframes, -1, static_cast<long>(model.frames.size()), frames, "midpoint frames") ||
+      !indices(oparents, static_cast<Py_ssize_t>(frames.size()), model.njoints, parents,
+               "midpoint joints"))
+    return false;
+  for (std::size_t i = 0; i < frames.size(); i++) {
+    out.frames.push_back(static_cast<pin::FrameIndex>(frames[i]));
+    out.parents.push_back(static_cast<int>(parents[i]));
+  }
+  PyObject *obstacles = PySequence_Fast(oobstacles, "obstacles");
+  if (!obstacles) return false;
+  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(obstacles); k++) {
+    double row[9];
+    if (!doubles(PySequence_Fast_GET_ITEM(obstacles, k), 9, row, "a thesis obstacle")) {
+      Py_DECREF(obstacles);
+      return false;
+    }
+    fused::Contour c;
+    c.circle = row[0] != 0.0;
+    c.cx = row[1];
+    c.cy = row[2];
+    if (c.circle) {
+      c.inverse_r2 = row[3];
+    } else {
+      c.r00 = row[3];
+      c.r01 = row[4];
+      c.r10 = row[5];
+      c.r11 = row[6];
+      c.hx = row[7];
+      c.hy = row[8];
+    }
+    out.contours.push_back(c);
+  }
+  Py_DECREF(obstacles);
+  out.resize();
+  return true;
+}
+
+// A geometry model and geometry data of it, of the arm's model; null with an exception.
+bool geometry_pair(PyObject *ogeometry, PyObject *ogdata, const pin::Model &model,
+                   pin::GeometryModel *&geometry, pin::GeometryData *&gdata) {
+  geometry =
+      extract_ref<pin::GeometryModel>(ogeometry, "geometry model", "pinocchio.GeometryModel");
+  if (!geometry) return false;
+  gdata = extract_ref<pin::GeometryData>(ogdata, "geometry data", "pinocchio.GeometryData");
+  if (!gdata) return false;
+  const std::size_t count = geometry->collisionPairs.size();
+  if (gdata->distanceResults.size() != count || gdata->oMg.size() != geometry->geometryObjects.size() ||
+      gdata->distance_functors.size() != count) {
+    PyErr_SetString(PyExc_ValueError, "make: the geometry data is not of the geometry model");
+    return false;
+  }
+  for (const pin::GeometryObject &object : geometry->geometryObjects)
+    if (object.parentJoint >= static_cast<pin::JointIndex>(model.njoints)) {
+      PyErr_SetString(PyExc_ValueError, "make: the geometry model is not of the arm's model");
+      return false;
+    }
+  return true;
+}
+
+// The self pairs of a CLEARANCE payload: (self geometry model, its geometry data, pairs),
+// each pair (collision pair, capsule i, capsule j, joint i, joint j, bound i, bound j,
+// s_ij, coplanar, crossing depth), as CollisionScene.self_pair_bounds gives them.
+bool self_payload(PyObject *ogeometry, PyObject *ogdata, PyObject *opairs,
+                  const pin::Model &model, Owned &owned, fused::Clearance &out) {
+  pin::GeometryModel *geometry;
+  pin::GeometryData *gdata;
+  if (!geometry_pair(ogeometry, ogdata, model, geometry, gdata)) return false;
+  const double count = static_cast<double>(geometry->collisionPairs.size());
+  const double objects = static_cast<double>(geometry->geometryObjects.size());
+  PyObject *pairs = PySequence_Fast(opairs, "self pairs");
+  if (!pairs) return false;
+  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(pairs); k++) {
+    double row[10];
+    if (!doubles(PySequence_Fast_GET_ITEM(pairs, k), 10, row, "a self pair")) {
+      Py_DECREF(pairs);
+      return false;
+    }
+    const double joints = static_cast<double>(model.njoints);
+    if (!(row[0] >= 0.0 && row[0] < count) || !(row[1] >= 0.0 && row[1] < objects) ||
+        !(row[2] >= 0.0 && row[2] < objects) || row[1] == row[2] ||
+        !(row[3] >= 0.0 && row[3] < joints) || !(row[4] >= 0.0 && row[4] < joints) ||
+        !(row[7] > 0.0)) {
+      Py_DECREF(pairs);
+      PyErr_SetString(PyExc_ValueError, "make: a self pair outside the models");
+      return false;
+    }
+    const pin::CollisionPair &pair = geometry->collisionPairs[static_cast<std::size_t>(row[0])];
+    if (static_cast<double>(pair.first) != row[1] || static_cast<double>(pair.second) != row[2]) {
+      Py_DECREF(pairs);
+      PyErr_SetString(PyExc_ValueError, "make: a self pair is not its collision pair");
+      return false;
+    }
+    fused::SelfPair p;
+    p.pair = static_cast<pin::PairIndex>(row[0]);
+    p.first = static_cast<int>(row[1]);
+    p.second = static_cast<int>(row[2]);
+    p.joint_i = static_cast<int>(row[3]);
+    p.joint_j = static_cast<int>(row[4]);
+    p.bound_i = row[5];
+    p.bound_j = row[6];
+    p.reach = std::min(out.influence, row[7]);
+    p.coplanar = row[8] != 0.0;
+    p.crossing = row[9];
+    out.self_pairs.push_back(p);
+  }
+  Py_DECREF(pairs);
+  out.self_geometry = geometry;
+  out.self_data = gdata;
+  Py_INCREF(ogeometry);
+  owned.kept.push_back(ogeometry);
+  Py_INCREF(ogdata);
+  owned.kept.push_back(ogdata);
+  return true;
+}
+
+// A CLEARANCE payload: (geometry model, geometry data, d₀, pairs[, self geometry model, its
+// geometry data, self pairs]), each pair (collision pair, the link's joint, its bound,
+// obstacle c_x, c_y, its bound), the self pairs those of self_payload.
+bool clearance_payload(PyObject *payload, const pin::Model &model, Owned &owned,
+                       fused::Clearance &out) {
+  PyObject *ogeometry, *ogdata, *opairs, *oself = nullptr, *oself_data = nullptr,
+                                         *oself_pairs = nullptr;
+  double influence;
+  if (!PyArg_ParseTuple(payload, "OOdO|OOO", &ogeometry, &ogdata, &influence, &opairs, &oself,
+                        &oself_data, &oself_pairs))
+    return false;
+  if (oself && !oself_pairs) {
+    PyErr_SetString(PyExc_ValueError, "make: the self pairs need their geometry model and data");
+    return false;
+  }
+  pin::GeometryModel *geometry;
+  pin::GeometryData *gdata;
+  if (!geometry_pair(ogeometry, ogdata, model, geometry, gdata)) return false;
+  const std::size_t count = geometry->collisionPairs.size();
+  if (!(influence > 0.0)) {
+    PyErr_SetString(PyExc_ValueError, "make: the influence distance must be positive");
+    return false;
+  }
+  out.geometry = geometry;
+  out.geometry_data = gdata;
+  out.influence = influence;
+  PyObject *pairs = PySequence_Fast(opairs, "pairs");
+  if (!pairs) return false;
+  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(pairs); k++) {
+    double row[6];
+    if (!doubles(PySequence_Fast_GET_ITEM(pairs, k), 6, row, "a clearance pair")) {
+      Py_DECREF(pairs);
+      return false;
+    }
+    if (!(row[0] >= 0.0 && row[0] < static_cast<double>(count)) ||
+        !(row[1] >= 0.0 && row[1] < static_cast<double>(model.njoints))) {
+      Py_DECREF(pairs);
+      PyErr_SetString(PyExc_ValueError, "make: a clearance pair outside the models");
+      return false;
+    }
+    fused::ClearancePair p;
+    p.pair = static_cast<pin::PairIndex>(row[0]);
+    p.joint = static_cast<int>(row[1]);
+    p.link_bound = row[2];
+    p.cx = row[3];
+    p.cy = row[4];
+    p.bound = row[5];
+    out.pairs.push_back(p);
+  }
+  Py_DECREF(pairs);
+  Py_INCREF(ogeometry);
+  owned.kept.push_back(ogeometry);
+  Py_INCREF(ogdata);
+  owned.kept.push_back(ogdata);
+  if (oself && !self_payload(oself, oself_data, oself_pairs, model, owned, out)) return false;
+  out.prepare();
+  return true;
+}
+
+void destroy(PyObject *capsule) {
+  delete static_cast<Owned *>(PyCapsule_GetPointer(capsule, CAPSULE));
+}
+
+// The vector at `object` when it is exactly what the step reads, else null.
+const double *readable(PyObject *object, npy_intp n) {
+  if (!PyArray_CheckExact(object)) return nullptr;
+  PyArrayObject *array = reinterpret_cast<PyArrayObject *>(object);
+  if (PyArray_TYPE(array) != NPY_DOUBLE || PyArray_NDIM(array) != 1 ||
+      PyArray_DIM(array, 0) != n || !PyArray_ISNOTSWAPPED(array) ||
+      !PyArray_IS_C_CONTIGUOUS(array) || !PyArray_ISALIGNED(array))
+    return nullptr;
+  return static_cast<const double *>(PyArray_DATA(array));
+}
+
+bool within(const double *values, npy_intp n, double bound) {
+  for (npy_intp i = 0; i < n; i++)
+    if (!(std::fabs(values[i]) <= bound)) return false;  // NaN compares false
+  return true;
+}
+
+PyObject *read_only_copy(const Eigen::VectorXd &values) {
+  npy_intp dims[1] = {values.size()};
+  PyObject *out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+  if (!out) return nullptr;
+  std::copy_n(values.data(), values.size(),
+              static_cast<double *>(PyArray_DATA(reinterpret_cast<PyArrayObject *>(out))));
+  PyArray_CLEARFLAGS(reinterpret_cast<PyArrayObject *>(out), NPY_ARRAY_WRITEABLE);
+  return out;
+}
+
+}  // namespace
+
+// spec = (level, tip_frame, basis (6, row-major 3×2), normal (3), (K, c1, c2),
+//         line: None or (x0, y0, x1, y1, T, law, ramp), potential_gain,
+//         terms: ((kind, gain, payload), ...) with the payload None (MANIPULABILITY),
+//         q_max (JOINT_LIMITS), or that of thesis_payload (THESIS), clearance_payload
+//         (CLEARANCE, with self_payload's self pairs), dissipations (k_D, ...), gravity,
+//         (rcond, epsilon, max_damping, condition), bound)
+static PyObject *make(PyObject *, PyObject *args) {
+  PyObject *omodel, *odata, *spec;
+  if (!PyArg_ParseTuple(args, "OOO!", &omodel, &odata, &PyTuple_Type, &spec)) return nullptr;
+  pin::Model *model = extract_ref<pin::Model>(omodel, "model");
+  if (!model) return nullptr;
+  pin::Data *data = extract_ref<pin::Data>(odata, "data");
+  if (!data) return nullptr;
+  int level, tip_frame, gravity;
+  PyObject *obasis, *onormal, *ogains, *oline, *oterms, *odiss, *osettings;
+  double potential_gain, bound;
+  if (!PyArg_ParseTuple(spec, "iiOOOOdOOiOd", &level, &tip_frame, &obasis, &onormal, &ogains,
+                        &oline, &potential_gain, &oterms, &odiss, &gravity, &osettings, &bound))
+    return nullptr;
+  if (model->nq != model->nv || tip_frame < 0 ||
+      tip_frame >= static_cast<int>(model->frames.size())) {
+    PyErr_SetString(PyExc_ValueError, "make: the model needs nq = nv and a tip frame it has");
+    return nullptr;
+  }
+  auto owned = std::make_unique<Owned>();
+  fused::Step &s = owned->step;
+  s.model = model;
+  s.data = data;
+  s.level = level;
+  s.tip_frame = static_cast<pin::FrameIndex>(tip_frame);
+  s.gravity = gravity != 0;
+  s.potential_gain = potential_gain;
+  owned->bound = bound;
+  double basis[6], normal[3], gains[3], settings[4];
+  if (!doubles(obasis, 6, basis, "basis") || !doubles(onormal, 3, normal, "normal") ||
+      !doubles(ogains, 3, gains, "gains") || !doubles(osettings, 4, settings, "settings"))
+    return nullptr;
+  for (int i = 0; i < 3; i++) {
+    s.plane.basis(i, 0) = basis[2 * i];
+    s.plane.basis(i, 1) = basis[2 * i + 1];
+    s.plane.normal[i] = normal[i];
+  }
+  s.K = gains[0];
+  s.c1 = gains[1];
+  s.c2 = gains[2];
+  s.settings.rcond = settings[0];
+  s.settings.epsilon = settings[1];
+  s.settings.max_damping = settings[2];
+  s.settings.condition = settings[3];
+  if (oline != Py_None) {
+    double line[7];
+    if (!doubles(oline, 7, line, "line")) return nullptr;
+    s.has_line = true;
+    s.line.start[0] = line[0];
+    s.line.start[1] = line[1];
+    s.line.end[0] = line[2];
+    s.line.end[1] = line[3];
+    s.line.duration = line[4];
+    s.line.law = static_cast<int>(line[5]);
+    s.line.ramp = line[6];
+  }
+  const int n = model->nv;
+  PyObject *terms = PySequence_Fast(oterms, "terms");
+  if (!terms) return nullptr;
+  for (Py_ssize_t i = 0; i < PySequence_Fast_GET_SIZE(terms); i++) {
+    PyObject *item = PySequence_Fast_GET_ITEM(terms, i);
+    fused::Term term;
+    PyObject *opayload;
+    if (!PyArg_ParseTuple(item, "idO", &term.kind, &term.gain, &opayload)) {
+      Py_DECREF(terms);
+      return nullptr;
+    }
+    if (term.kind == fused::Term::JOINT_LIMITS) {
+      term.q_max.assign(n, 0.0);
+      if (!doubles(opayload, n, term.q_max.data(), "q_max")) {
+        Py_DECREF(terms);
+        return nullptr;
+      }
+    } else if (term.kind == fused::Term::THESIS) {
+      if (!thesis_payload(opayload, *model, term.thesis)) {
+        Py_DECREF(terms);
+        return nullptr;
+      }
+    } else if (term.kind == fused::Term::CLEARANCE) {
+      if (!clearance_payload(opayload, *model, *owned, term.clearance)) {
+        Py_DECREF(terms);
+        return nullptr;
+      }
+    } else if (term.kind != fused::Term::MANIPULABILITY) {
+      Py_DECREF(terms);
+      PyErr_Format(PyExc_ValueError, "make: unknown potential kind %d", term.kind);
+      return nullptr;
+    }
+    s.terms.push_back(term);
+  }
+  Py_DECREF(terms);
+  PyObject *diss = PySequence_Fast(odiss, "dissipations");
+  if (!diss) return nullptr;
+  for (Py_ssize_t i = 0; i < PySequence_Fast_GET_SIZE(diss); i++) {
+    const double kd = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(diss, i));
+    if (kd == -1.0 && PyErr_Occurred()) {
+      Py_DECREF(diss);
+      return nullptr;
+    }
+    s.dissipations.push_back(kd);
+  }
+  Py_DECREF(diss);
+  s.resize(n);
+  PyObject *capsule = PyCapsule_New(owned.get(), CAPSULE, destroy);
+  if (capsule) owned.release();
+  return capsule;
+}
+
+static PyObject *evaluate(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
+  if (nargs != 5) {
+    PyErr_SetString(PyExc_TypeError, "evaluate(step, t, q, qd, desired)");
+    return nullptr;
+  }
+  Owned *owned = static_cast<Owned *>(PyCapsule_GetPointer(args[0], CAPSULE));
+  if (!owned) return nullptr;
+  fused::Step &s = owned->step;
+  const npy_intp n = s.n;
+  if (!PyFloat_Check(args[1])) return PyLong_FromLong(fused::NOT_TAKEN);
+  const double t = PyFloat_AS_DOUBLE(args[1]);
+  const double *q = readable(args[2], n);
+  const double *qd = args[3] == Py_None ? nullptr : readable(args[3], n);
+  const double *desired = nullptr;
+  if (args[4] != Py_None) {
+    desired = readable(args[4], 6);
+    if (!desired) return PyLong_FromLong(fused::NOT_TAKEN);
+  } else if (!s.has_line) {
+    return PyLong_FromLong(fused::NOT_TAKEN);
+  }
+  if (!q || (args[3] != Py_None && !qd) || !within(q, n, owned->bound) ||
+      (qd && !within(qd, n, owned->bound)))
+    return PyLong_FromLong(fused::NOT_TAKEN);
+  std::copy_n(q, n, s.q.data());
+  if (qd)
+    std::copy_n(qd, n, s.qd.data());
+  else
+    s.qd.setZero();
+  npy_intp dims[1] = {n};
+  PyObject *x = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+  if (!x) return nullptr;
+  const fused::Status status =
+      s.evaluate(t, desired, static_cast<double *>(PyArray_DATA(reinterpret_cast<PyArrayObject *>(x))));
+  if (status != fused::SOLVED) {
+    Py_DECREF(x);
+    return PyLong_FromLong(status);
+  }
+  PyObject *qc = read_only_copy(s.q);
+  PyObject *qdc = qc ? read_only_copy(s.qd) : nullptr;
+  if (!qdc) {
+    Py_DECREF(x);
+    Py_XDECREF(qc);
+    return nullptr;
+  }
+  return Py_BuildValue("NNN", x, qc, qdc);
+}
+
+static PyMethodDef methods[] = {
+    {"make", make, METH_VARARGS, "make(model, data, spec) -> step: the fused step of a controller."},
+    {"evaluate", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(evaluate)),
+     METH_FASTCALL, "evaluate(step, t, q, qd, desired) -> (x, q, qd), or an int status."},
+    {nullptr, nullptr, 0, nullptr}};
+
+static PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fused_step",
+                             "The fused control step on Pinocchio's C++ (fused_step.cpp).", -1,
+                             methods};
+
+PyMODINIT_FUNC PyInit__fused_step(void) {
+  import_array();
+  PyObject *m = PyModule_Create(&module);
+  if (!m) return nullptr;
+  if (PyModule_AddIntConstant(m, "ABI", ABI) < 0 ||
+      PyModule_AddStringConstant(m, "PINOCCHIO_VERSION", PINOCCHIO_VERSION) < 0 ||
+      PyModule_AddIntConstant(m, "SOLVED", fused::SOLVED) < 0) {
+    Py_DECREF(m);
+    return nullptr;
+  }
+  return m;
+}

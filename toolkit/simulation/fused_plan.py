@@ -1,0 +1,231 @@
+"""Which controllers the fused step covers, and the constants it is made of.
+
+:func:`plan` reads a :class:`~toolkit.simulation.TaskPriorityController` and gives the
+constants of its fused step (:class:`toolkit.compiled.fused.FusedStep`), or says why there is
+none. The step covers the thesis's stack:
+
+- a :class:`~toolkit.tasks.TipPositionTask` first, on any path (a
+  :class:`~toolkit.trajectories.StraightLine` is sampled in the step, another path in
+  Python), then one :class:`~toolkit.tasks.PotentialTask` whose potentials are any of
+  :class:`~toolkit.potentials.ManipulabilityPotential`,
+  :class:`~toolkit.potentials.JointLimitPotential`,
+  :class:`~toolkit.potentials.ThesisObstaclePotential` and
+  :class:`~toolkit.potentials.ClearancePotential` (its link–obstacle pairs and, where the
+  scene avoids self-contact, its link–link pairs; a broad-phase cutoff of none or at least
+  d₀), with :class:`~toolkit.potentials.Dissipation`
+  at acceleration level;
+- the exact :class:`~toolkit.solver.PrioritySolver` with the SVD pseudoinverse, or a damped
+  one on the first level;
+- an arm of revolute joints at either level, with or without gravity.
+
+:class:`FusedPlan` keeps a controller's step for the objects and constants it was read
+from, and makes it again when they change.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from toolkit.compiled.fused import (
+    CLEARANCE,
+    JOINT_LIMITS,
+    LAWS,
+    MANIPULABILITY,
+    THESIS,
+    FusedStep,
+    extension,
+)
+from toolkit.kinematics.state_cache import MAX_STATE
+from toolkit.potentials.clearance import ClearancePotential
+from toolkit.potentials.dissipation import Dissipation
+from toolkit.potentials.joint_limits import JointLimitPotential
+from toolkit.potentials.manipulability import ManipulabilityPotential
+from toolkit.potentials.thesis_obstacle import ThesisObstaclePotential
+from toolkit.solver.priority import PrioritySolver
+from toolkit.solver.pseudoinverse import CLOSED_FORM_CONDITION, DampedPseudoInverse, PseudoInverse
+from toolkit.tasks.potential_task import PotentialTask
+from toolkit.tasks.tip_position import TipPositionTask
+from toolkit.trajectories.straight_line import StraightLine
+from toolkit.trajectories.timing import TRAPEZOID_RAMP
+
+if TYPE_CHECKING:
+    from toolkit.simulation.controller import TaskPriorityController
+
+
+def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
+    """The step's constants for ``controller`` and ``""``, or ``()`` and why it is not fused.
+
+    Returns:
+        ``(spec, "")`` where the fused step computes what the controller computes, or
+        ``((), reason)``: "the solver is chiaverini" and the like.
+    """
+    from toolkit.simulation.controller import TaskPriorityController  # it imports this module
+
+    if type(controller) is not TaskPriorityController:
+        return (), f"{type(controller).__name__} is not the task-priority controller"
+    model = controller.model
+    solver = controller.solver
+    if type(solver) is not PrioritySolver or solver.strategy != "exact":
+        return (), "the solver is not the exact priority solver"
+    if type(solver.inverse) is not PseudoInverse:
+        return (), "the null-space levels are not inverted by the SVD pseudoinverse"
+    first = solver.first_inverse
+    if type(first) is PseudoInverse:
+        epsilon, max_damping = -1.0, 0.0
+    elif type(first) is DampedPseudoInverse:
+        epsilon, max_damping = first.epsilon, first.max_damping
+    else:
+        return (), f"the first level is inverted by {type(first).__name__}"
+    tasks = controller.tasks
+    if len(tasks) != 2 or type(tasks[0]) is not TipPositionTask:
+        return (), "the stack is not the tip task and one potential task"
+    tip, potentials = tasks
+    if type(potentials) is not PotentialTask:
+        return (), "the second task is not a potential task"
+    assert isinstance(tip, TipPositionTask) and isinstance(potentials, PotentialTask)
+    pinocchio_model = model.model
+    if pinocchio_model.nq != pinocchio_model.nv or not all(
+        kind == "revolute" for kind in model.chain.joint_types
+    ):
+        return (), "the arm has a joint that is not revolute"
+    if model.dof < 2:
+        return (), "the arm has one joint (the tip task leaves no null space to solve in)"
+    terms: list[tuple[int, float, object]] = []
+    for potential in potentials.potentials:
+        if type(potential) is ManipulabilityPotential:
+            terms.append((MANIPULABILITY, float(potential.gain), None))
+        elif type(potential) is JointLimitPotential and potential.q_max.size == model.dof:
+            terms.append((JOINT_LIMITS, float(potential.gain), potential.q_max.tolist()))
+        elif type(potential) is ThesisObstaclePotential:
+            terms.append((THESIS, float(potential.gain), _thesis_payload(controller, potential)))
+        elif type(potential) is ClearancePotential:
+            payload, reason = _clearance_payload(controller, potential)
+            if reason:
+                return (), reason
+            terms.append((CLEARANCE, float(potential.gain), payload))
+        else:
+            return (), f"the potential {type(potential).__name__} is not in the fused step"
+    dissipations = []
+    for dissipation in potentials.dissipation:
+        if type(dissipation) is not Dissipation:
+            return (), f"the dissipation {type(dissipation).__name__} is not in the fused step"
+        dissipations.append(float(dissipation.gain))
+    line = None
+    path = tip.trajectory
+    if type(path) is StraightLine:
+        start, end = path.start.tolist(), path.end.tolist()
+        line = (*start, *end, float(path.duration), float(LAWS[path.profile]), TRAPEZOID_RAMP)
+    plane = model.plane
+    spec = (
+        0 if controller.level == "velocity" else 1,
+        int(model.tip_frame_id),
+        np.asarray(plane.basis, dtype=float).reshape(-1).tolist(),
+        np.asarray(plane.normal, dtype=float).tolist(),
+        (tip.gain, tip.c1, tip.c2),
+        line,
+        float(potentials.gain),
+        tuple(terms),
+        tuple(dissipations),
+        int(bool(np.any(pinocchio_model.gravity.linear))),
+        (float(first.rcond), float(epsilon), float(max_damping), CLOSED_FORM_CONDITION),
+        float(MAX_STATE),
+    )
+    return spec, ""
+
+
+def _thesis_payload(
+    controller: TaskPriorityController, potential: ThesisObstaclePotential
+) -> tuple[tuple[int, ...], tuple[int, ...], tuple[tuple[float, ...], ...]]:
+    """(midpoint frames, their joints, contour constants) of a thesis obstacle term (``THESIS``).
+
+    The midpoints are the positions of the midpoint frames, which the reference reads
+    (:attr:`~toolkit.kinematics.Configuration.midpoint_positions`); the constants are
+    :meth:`~toolkit.potentials.ThesisObstaclePotential.contour_constants`.
+    """
+    frames = tuple(int(i) for i in controller.model.midpoint_frame_ids)
+    joints = tuple(int(j) for j in controller.state.midpoint_joints)
+    return frames, joints, potential.contour_constants()
+
+
+def _clearance_payload(
+    controller: TaskPriorityController, potential: ClearancePotential
+) -> tuple[tuple[object, ...], str]:
+    """The payload of a clearance term (``CLEARANCE``) and ``""``, or ``()`` and why not.
+
+    (the scene's geometry model, geometry data of the step's own with the scene's distance
+    requests, d₀, and per (link, active obstacle) pair, link-major: its collision pair, the
+    link's joint, the capsule's bounding radius, the obstacle's bounding centre and radius;
+    then, for a scene that avoids self-contact and has self pairs, its self geometry model,
+    geometry data of the step's own, and per self pair
+    :meth:`~toolkit.collision.scene.CollisionScene.self_pair_bounds`). A scene whose
+    broad-phase cutoff is below d₀ is not fused: its skipped pairs would act with a zero
+    gradient. At or above d₀ it skips only pairs that cannot act (d > cutoff ≥ d₀, and a
+    self pair acts only below min(d₀, s_ij) ≤ d₀), which the step does not compute either.
+    """
+    scene = controller.state.scene
+    if scene is None:
+        return (), "the clearance potential has no collision scene"
+    if scene.cutoff is not None and scene.cutoff < potential.influence:
+        return (), "the scene's broad-phase cutoff is below the clearance influence distance"
+    geometry = scene.geometry_model
+    pairs = tuple(tuple(float(v) for v in row) for row in scene.obstacle_pair_bounds())
+    payload: tuple[object, ...] = (
+        geometry,
+        scene.make_geometry_data(),
+        float(potential.influence),
+        pairs,
+    )
+    if scene.self_contact and len(scene.self_pairs):
+        own = scene.self_geometry_model
+        rows = tuple(tuple(float(v) for v in row) for row in scene.self_pair_bounds())
+        payload += (own, scene.make_geometry_data(own), rows)
+    return payload, ""
+
+
+def _key(controller: TaskPriorityController) -> tuple[object, ...]:
+    """What the step's constants were read from: the objects and the tasks' scalars."""
+    tasks = controller.tasks
+    key: list[object] = [controller.level, controller.solver, tasks, controller.state]
+    solver = controller.solver
+    key += [getattr(solver, "strategy", None), getattr(solver, "inverse", None)]
+    key.append(getattr(solver, "first_inverse", None))
+    for task in tasks:
+        key += [getattr(task, "trajectory", None), getattr(task, "potentials", None)]
+        key += [getattr(task, "dissipation", None), getattr(task, "gain", None)]
+        key += [getattr(task, "c1", None), getattr(task, "c2", None)]
+    return tuple(key)
+
+
+class FusedPlan:
+    """A controller's fused step, kept for the tasks and solver it was made for.
+
+    Attributes:
+        step: The :class:`FusedStep`, or None where it does not apply.
+        reason: Why not ("" where it applies).
+    """
+
+    def __init__(self) -> None:
+        self.step: FusedStep | None = None
+        self.reason = "not planned yet"
+        self._key: tuple[object, ...] | None = None
+
+    def current(self, controller: TaskPriorityController) -> bool:
+        """Whether the plan was made for the controller's tasks, solver and constants now."""
+        return self._key is not None and _key(controller) == self._key
+
+    def plan(self, controller: TaskPriorityController) -> None:
+        """Make the step for the controller as it is (or say why there is none)."""
+        self._key = _key(controller)
+        self.step = None
+        module = extension()
+        if module is None:
+            self.reason = "the fused step's extension is not in use"
+            return
+        spec, self.reason = plan(controller)
+        if spec:
+            tip = controller.tasks[0]
+            assert isinstance(tip, TipPositionTask)
+            sample = None if spec[5] is not None else tip.desired
+            self.step = FusedStep(module, controller.state, spec, sample)
