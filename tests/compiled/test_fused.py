@@ -308,3 +308,91 @@ def test_the_extension_is_built_and_in_use() -> None:
     module = fused.extension()
     assert module is not None
     assert module.ABI == fused.ABI
+
+
+def test_a_constant_set_in_place_is_read_again() -> None:
+    # every watched constant the step reads: the next evaluation takes the new value
+    model = arm_model("arm4")
+    controller = _controller(model, "acceleration")
+    q, qd = _states(model, 1, 12)[0]
+    assert _compare(controller, 0.3, q, qd)
+    task = controller.tasks[1]
+    assert isinstance(task, PotentialTask)
+    manipulability, limits = task.potentials
+    changes = [
+        (manipulability, "gain", 5.0),
+        (limits, "gain", 0.0),
+        (task.dissipation[0], "gain", 4.0),
+        (task, "gain", 2.0),
+        (controller.tasks[0], "gain", 3.0),
+        (controller.tasks[0], "c1", 9.0),
+    ]
+    for target, name, value in changes:
+        setattr(target, name, value)
+        assert _compare(controller, 0.3, q, qd), name  # fused again, with the new value
+
+
+def test_a_new_path_replaces_the_old_one_without_comparing_arrays() -> None:
+    model = arm_model("arm4")
+    controller = _controller(model, "acceleration")
+    q, qd = _states(model, 1, 13)[0]
+    assert _compare(controller, 0.3, q, qd)
+    tip = controller.tasks[0]
+    assert isinstance(tip, TipPositionTask)
+    tip.trajectory = straight_line((0.5, 0.3), (0.2, -0.3), 1.0)  # same class, other arrays
+    assert _compare(controller, 0.3, q, qd)
+    with compiled.reference_path():
+        controller.evaluate(0.3, q, qd)  # the reference path never plans
+
+
+def test_an_unrelated_assignment_keeps_the_plan() -> None:
+    model = arm_model("arm4")
+    controller = _controller(model, "velocity")
+    q, _ = _states(model, 1, 14)[0]
+    controller.evaluate(0.3, q)
+    step = controller._fused.step
+    Dissipation(1.0).gain = 2.0  # another object's watched attribute: compared, kept
+    _controller(model, "velocity")  # a new controller: the same
+    assert _compare(controller, 0.3, q, None)
+    assert controller._fused.step is step
+
+
+def test_a_controller_copies_and_pickles_after_a_fused_evaluation() -> None:
+    import copy
+    import pickle
+
+    model = arm_model("arm4")
+    controller = _controller(model, "acceleration")
+    q, qd = _states(model, 1, 15)[0]
+    expected = controller.evaluate(0.3, q, qd)
+    for twin in (copy.deepcopy(controller), pickle.loads(pickle.dumps(controller))):
+        np.testing.assert_allclose(twin.evaluate(0.3, q, qd), expected, rtol=0, atol=1e-12)
+        assert twin.fused_reason == "" and twin.last_solution is None
+        assert twin.state.data is not controller.state.data  # its own step, on its own data
+
+
+def test_gravity_is_read_as_the_state_reads_it() -> None:
+    model = _gravity_arm()
+    controller = _controller(model, "acceleration")
+    import pinocchio
+
+    model.model.gravity = pinocchio.Motion.Zero()  # after the state was made: it compensates
+    assert not np.any(model.model.gravity.linear) and controller.state.has_gravity
+    for q, qd in _states(model, 3, 16):
+        assert _compare(controller, 0.3, q, qd)
+
+
+def test_a_path_that_raises_and_a_bad_state_raise_as_the_python_path() -> None:
+    class Refusing(CircularArc):
+        def sample(self, t: float):  # type: ignore[no-untyped-def, override]
+            raise ToolkitError("this path refuses every time")
+
+    model = arm_model("arm4")
+    arc = Refusing(np.array([0.2, 0.3]), 0.4, 0.0, 2.0, 1.5)
+    controller = _controller(model, "velocity", path=arc)
+    for q in (np.zeros(3), np.full(model.dof, np.nan), np.full(model.dof, 0.3)):
+        with pytest.raises(ToolkitError) as fused_error:
+            controller.evaluate(0.3, q)
+        with compiled.reference_path(), pytest.raises(ToolkitError) as reference_error:
+            controller.evaluate(0.3, q)
+        assert str(fused_error.value) == str(reference_error.value)

@@ -25,7 +25,7 @@ LAYOUT_PAGE = ROOT / "docs" / "explanation" / "layout.md"
 #: The layers, bottom first; each a tuple of units side by side. ``toolkit`` is the
 #: package's own ``__init__`` (its public facade) and ``__main__`` is ``python -m toolkit``.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("arrays", "compiled", "errors", "io_utils", "lazy", "linalg", "text"),
+    ("arrays", "compiled", "errors", "io_utils", "lazy", "linalg", "text", "watched"),
     ("description", "model", "obstacles", "outputs", "trajectories"),
     ("collision", "dynamics"),
     ("kinematics",),

@@ -92,6 +92,7 @@ from toolkit.collision.records import LinkObstacleDistances, NearPairs, SelfDist
 from toolkit.errors import ConfigurationError, InputError, ToolkitError
 from toolkit.model.planar_model import PlanarModel
 from toolkit.obstacles.shapes import Circle, Obstacle
+from toolkit.watched import Watched
 
 __all__ = [
     "EPA_TOLERANCE",
@@ -314,7 +315,7 @@ class _Family(NamedTuple):
     ]
 
 
-class CollisionScene:
+class CollisionScene(Watched):
     """The link capsules and obstacle prisms of one arm, ready for distance queries.
 
     With a ``cutoff``, a broad phase skips the pairs whose bounding boxes (and, for an
@@ -340,6 +341,8 @@ class CollisionScene:
         cutoff: Broad-phase distance [m]; ``None`` computes every pair exactly.
         self_contact: Whether :meth:`near` and :meth:`compute` include the self pairs.
     """
+
+    _watched = frozenset({"cutoff", "self_contact", "obstacles", "geometry_model"})
 
     def __init__(
         self,

@@ -141,14 +141,17 @@ class FusedStep:
     def evaluate(self, t: float, q: npt.ArrayLike, qd: npt.ArrayLike | None) -> np.ndarray | None:
         """θ̇ or θ̈ at (t, q, q̇), the state moved to (q, q̇); None where Python must run.
 
-        Raises:
-            ToolkitError: Only from sampling, in Python, a path that is not a straight line.
+        A path that is not a straight line is sampled here, in Python; where that raises,
+        the Python path runs (and raises what it raises, in its order).
         """
         desired = None
         if self._sample is not None:
             if not isinstance(t, float):
                 return None
-            r, rd, rdd = self._sample(t)
+            try:
+                r, rd, rdd = self._sample(t)
+            except Exception:  # the Python path samples again and raises it,
+                return None  # after its own checks of q and q̇ (in its order)
             desired = np.concatenate((r, rd, rdd))
         result = self._evaluate(self._step, t, q, qd, desired)
         if type(result) is int:

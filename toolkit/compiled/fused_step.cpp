@@ -334,7 +334,7 @@ PyObject *read_only_copy(const Eigen::VectorXd &values) {
 //         q_max (JOINT_LIMITS), or that of thesis_payload (THESIS), clearance_payload
 //         (CLEARANCE, with self_payload's self pairs), dissipations (k_D, ...), gravity,
 //         (rcond, epsilon, max_damping, condition), bound)
-static PyObject *make(PyObject *, PyObject *args) {
+static PyObject *make_step(PyObject *args) {
   PyObject *omodel, *odata, *spec;
   if (!PyArg_ParseTuple(args, "OOO!", &omodel, &odata, &PyTuple_Type, &spec)) return nullptr;
   pin::Model *model = extract_ref<pin::Model>(omodel, "model");
@@ -353,6 +353,11 @@ static PyObject *make(PyObject *, PyObject *args) {
     return nullptr;
   }
   auto owned = std::make_unique<Owned>();
+  // The model and the data are read by reference: kept alive as long as the step.
+  Py_INCREF(omodel);
+  owned->kept.push_back(omodel);
+  Py_INCREF(odata);
+  owned->kept.push_back(odata);
   fused::Step &s = owned->step;
   s.model = model;
   s.data = data;
@@ -441,6 +446,15 @@ static PyObject *make(PyObject *, PyObject *args) {
   return capsule;
 }
 
+static PyObject *make(PyObject *, PyObject *args) {
+  try {  // a C++ exception (an allocation, Pinocchio's checks) becomes a Python error
+    return make_step(args);
+  } catch (const std::exception &error) {
+    PyErr_Format(PyExc_RuntimeError, "make: %s", error.what());
+    return nullptr;
+  }
+}
+
 static PyObject *evaluate(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
   if (nargs != 5) {
     PyErr_SetString(PyExc_TypeError, "evaluate(step, t, q, qd, desired)");
@@ -472,8 +486,13 @@ static PyObject *evaluate(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
   npy_intp dims[1] = {n};
   PyObject *x = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
   if (!x) return nullptr;
-  const fused::Status status =
-      s.evaluate(t, desired, static_cast<double *>(PyArray_DATA(reinterpret_cast<PyArrayObject *>(x))));
+  fused::Status status;
+  try {  // a C++ exception must not cross into Python: the Python path runs and raises
+    status = s.evaluate(t, desired,
+                        static_cast<double *>(PyArray_DATA(reinterpret_cast<PyArrayObject *>(x))));
+  } catch (const std::exception &) {
+    status = fused::NOT_TAKEN;
+  }
   if (status != fused::SOLVED) {
     Py_DECREF(x);
     return PyLong_FromLong(status);

@@ -126,6 +126,11 @@ class Configuration:
         pin.computeJointJacobians(model, data)
         pin.updateFramePlacements(model, data)
 
+    @property
+    def has_gravity(self) -> bool:
+        """Whether the model had gravity when the state was made (the dynamics compensate it)."""
+        return self._gravity
+
     def _adopt(self, q: np.ndarray, qd: np.ndarray) -> None:
         """Move to a state whose kinematics are already in :attr:`data`: caches cleared.
 

@@ -31,6 +31,7 @@ import numpy as np
 from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -83,7 +84,7 @@ def self_distances(state: Configuration) -> np.ndarray:
     return holder.self_distance
 
 
-class ClearancePotential:
+class ClearancePotential(Watched):
     """FIRAS barrier on the true link–obstacle (and link–link) distances, summed over pairs.
 
     Args:
@@ -93,6 +94,8 @@ class ClearancePotential:
 
     name = "clearance"
     variable: Literal["q", "qd"] = "q"
+
+    _watched = frozenset({"gain", "influence"})
 
     def __init__(self, gain: float, influence: float = 0.15) -> None:
         distance = as_floats(influence, "the influence distance d0")

@@ -10,12 +10,13 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from toolkit.potentials.base import Violation, require_gain
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
 
 
-class Dissipation:
+class Dissipation(Watched):
     """D of eq. (5.14); its gradient is taken with respect to q̇ (``variable = "qd"``).
 
     Args:
@@ -24,6 +25,8 @@ class Dissipation:
 
     name = "dissipation"
     variable: Literal["q", "qd"] = "qd"
+
+    _watched = frozenset({"gain"})
 
     def __init__(self, gain: float) -> None:
         self.gain = require_gain(gain, "k_D")

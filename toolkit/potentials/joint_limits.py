@@ -13,6 +13,7 @@ import numpy.typing as npt
 from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -27,7 +28,7 @@ def symmetric_limits(model: PlanarModel) -> np.ndarray:
     return np.minimum(np.abs(model.lower), np.abs(model.upper))
 
 
-class JointLimitPotential:
+class JointLimitPotential(Watched):
     """P_J of eq. (5.13): a barrier that grows without bound as |θ_i| → θ_i,max.
 
     Args:
@@ -38,10 +39,13 @@ class JointLimitPotential:
     name = "joint_limits"
     variable: Literal["q", "qd"] = "q"
 
+    _watched = frozenset({"gain", "q_max"})
+
     def __init__(self, q_max: npt.ArrayLike, gain: float) -> None:
         limits = as_floats(q_max, "joint limits θ_max").reshape(-1)
         if np.any(~(limits > 0.0)):
             raise InputError(f"joint limits θ_max must be positive [rad], got {limits.tolist()}")
+        limits.setflags(write=False)  # a constant (an in-place change would not be seen)
         self.q_max = limits
         self.gain = require_gain(gain, "k_J")
         self._finite = np.isfinite(limits)

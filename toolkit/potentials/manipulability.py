@@ -10,12 +10,13 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from toolkit.potentials.base import Violation, require_gain
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
 
 
-class ManipulabilityPotential:
+class ManipulabilityPotential(Watched):
     """p = −k w (eq. 5.16): minimising it drives the arm away from singular postures.
 
     Args:
@@ -24,6 +25,8 @@ class ManipulabilityPotential:
 
     name = "manipulability"
     variable: Literal["q", "qd"] = "q"
+
+    _watched = frozenset({"gain"})
 
     def __init__(self, gain: float = 1.0) -> None:
         self.gain = require_gain(gain, "the manipulability gain")

@@ -27,6 +27,7 @@ from toolkit import arrays, compiled
 from toolkit.errors import InputError
 from toolkit.obstacles.shapes import Circle, Obstacle, Rectangle
 from toolkit.potentials.base import Violation, require_domain, require_gain
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -70,7 +71,7 @@ def _rows(values: list[npt.ArrayLike], width: int, what: str) -> np.ndarray:
     )
 
 
-class ThesisObstaclePotential:
+class ThesisObstaclePotential(Watched):
     """P_o of eq. (5.12) over the link midpoints and the active obstacles.
 
     Args:
@@ -84,6 +85,8 @@ class ThesisObstaclePotential:
 
     name = "thesis_obstacles"
     variable: Literal["q", "qd"] = "q"
+
+    _watched = frozenset({"gain", "obstacles"})
 
     def __init__(self, obstacles: Sequence[Obstacle], gain: float) -> None:
         active = tuple(o for o in obstacles if o.active)

@@ -24,6 +24,7 @@ from toolkit.simulation.fused_plan import FusedPlan
 from toolkit.solver.priority import PrioritySolution, PrioritySolver
 from toolkit.solver.rows import TaskRows
 from toolkit.tasks.base import Task
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.solver.hqp import HQPSolution
@@ -67,7 +68,7 @@ class ControllerSolution:
         return tuple(slack.norm for slack in details.slacks)
 
 
-class TaskPriorityController:
+class TaskPriorityController(Watched):
     """Tasks in strict priority order (highest first), solved at one level.
 
     Args:
@@ -78,6 +79,8 @@ class TaskPriorityController:
         scene: Obstacles for true distances (needed by the clearance potential, and used
             by the simulator's collision monitor).
     """
+
+    _watched = frozenset({"model", "tasks", "level", "solver", "scene", "state"})
 
     def __init__(
         self,
@@ -132,13 +135,15 @@ class TaskPriorityController:
         :meth:`solve`.
         """
         fused = self._fused
-        if not fused.current(self):
-            fused.plan(self)
-        if fused.step is not None and not reference_active():
-            x = fused.step.evaluate(t, q, qd)
-            if x is not None:
-                self.last_solution = None
-                return x
+        if not reference_active():
+            if not fused.current(self):
+                fused.plan(self)
+            step = fused.step
+            if step is not None:
+                x = step.evaluate(t, q, qd)
+                if x is not None:
+                    self.last_solution = None
+                    return x
         return self.solve(t, q, qd).x
 
     @property

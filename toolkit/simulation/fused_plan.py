@@ -49,6 +49,7 @@ from toolkit.tasks.potential_task import PotentialTask
 from toolkit.tasks.tip_position import TipPositionTask
 from toolkit.trajectories.straight_line import StraightLine
 from toolkit.trajectories.timing import TRAPEZOID_RAMP
+from toolkit.watched import generation
 
 if TYPE_CHECKING:
     from toolkit.simulation.controller import TaskPriorityController
@@ -128,7 +129,7 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
         float(potentials.gain),
         tuple(terms),
         tuple(dissipations),
-        int(bool(np.any(pinocchio_model.gravity.linear))),
+        int(controller.state.has_gravity),
         (float(first.rcond), float(epsilon), float(max_damping), CLOSED_FORM_CONDITION),
         float(MAX_STATE),
     )
@@ -184,18 +185,34 @@ def _clearance_payload(
     return payload, ""
 
 
-def _key(controller: TaskPriorityController) -> tuple[object, ...]:
-    """What the step's constants were read from: the objects and the tasks' scalars."""
-    tasks = controller.tasks
-    key: list[object] = [controller.level, controller.solver, tasks, controller.state]
+def _key(controller: TaskPriorityController) -> tuple[list[object], tuple[object, ...]]:
+    """What the step's constants were read from: the objects, and the scalars read off them.
+
+    The objects (state, tasks, solver and its inverters, the scene, each task, its path,
+    potentials and dissipations, and each of those) are compared by identity, never by
+    ``==`` (a path holds arrays); the scalars (level, strategy, the scene's cutoff and
+    self-contact, gains, c₁, c₂, d₀, θ_max) by value.
+    """
     solver = controller.solver
-    key += [getattr(solver, "strategy", None), getattr(solver, "inverse", None)]
-    key.append(getattr(solver, "first_inverse", None))
-    for task in tasks:
-        key += [getattr(task, "trajectory", None), getattr(task, "potentials", None)]
-        key += [getattr(task, "dissipation", None), getattr(task, "gain", None)]
-        key += [getattr(task, "c1", None), getattr(task, "c2", None)]
-    return tuple(key)
+    state = controller.state
+    scene = state.scene
+    objects: list[object] = [state, controller.tasks, solver, scene]
+    objects += [getattr(solver, "inverse", None), getattr(solver, "first_inverse", None)]
+    numbers: list[object] = [controller.level, getattr(solver, "strategy", None)]
+    if scene is not None:
+        numbers += [scene.cutoff, scene.self_contact]
+    for task in controller.tasks:
+        values = getattr(task, "__dict__", {})
+        terms = (*values.get("potentials", ()), *values.get("dissipation", ()))
+        objects += [task, values.get("trajectory"), values.get("potentials")]
+        objects.append(values.get("dissipation"))
+        numbers += [values.get("gain"), values.get("c1"), values.get("c2")]
+        for term in terms:
+            objects.append(term)
+            numbers += [getattr(term, "gain", None), getattr(term, "influence", None)]
+            q_max = getattr(term, "q_max", None)
+            numbers.append(q_max.tobytes() if isinstance(q_max, np.ndarray) else q_max)
+    return objects, tuple(numbers)
 
 
 class FusedPlan:
@@ -209,15 +226,43 @@ class FusedPlan:
     def __init__(self) -> None:
         self.step: FusedStep | None = None
         self.reason = "not planned yet"
-        self._key: tuple[object, ...] | None = None
+        # The objects the plan was read from (kept alive, so that no other object can take
+        # an id of theirs), their ids, and the scalars.
+        self._objects: list[object] = []
+        self._ids: tuple[int, ...] | None = None
+        self._numbers: tuple[object, ...] = ()
+        self._generation = -1  # of toolkit.watched when the plan was made or last confirmed
+
+    def __getstate__(self) -> dict[str, object]:
+        """A copy (pickle, deepcopy) holds no step: it is made again on its first evaluation."""
+        return {"reason": "not planned yet"}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        """Restore a copy: unplanned (see :meth:`__getstate__`)."""
+        self.__init__()  # type: ignore[misc]
 
     def current(self, controller: TaskPriorityController) -> bool:
-        """Whether the plan was made for the controller's tasks, solver and constants now."""
-        return self._key is not None and _key(controller) == self._key
+        """Whether the plan was made for the controller's tasks, solver and constants now.
+
+        One comparison while no watched attribute was set since (:mod:`toolkit.watched`);
+        after one was (on any object), the objects and scalars the plan was read from are
+        compared, and the plan is kept where they are the same.
+        """
+        if self._generation == generation():
+            return True
+        if self._ids is None:
+            return False
+        objects, numbers = _key(controller)
+        if tuple(map(id, objects)) == self._ids and numbers == self._numbers:
+            self._generation = generation()
+            return True
+        return False
 
     def plan(self, controller: TaskPriorityController) -> None:
         """Make the step for the controller as it is (or say why there is none)."""
-        self._key = _key(controller)
+        self._generation = generation()
+        self._objects, self._numbers = _key(controller)
+        self._ids = tuple(map(id, self._objects))
         self.step = None
         module = extension()
         if module is None:

@@ -40,6 +40,7 @@ from toolkit.solver.pseudoinverse import (
     PseudoInverse,
 )
 from toolkit.solver.rows import TaskRows
+from toolkit.watched import Watched
 
 
 class InequalityLevelError(InputError):
@@ -78,7 +79,7 @@ class PrioritySolution:
         return tuple(float(np.linalg.norm(lv.A @ self.x - lv.b)) for lv in self.levels)
 
 
-class PrioritySolver:
+class PrioritySolver(Watched):
     """Solve levels in strict priority order.
 
     Args:
@@ -87,6 +88,8 @@ class PrioritySolver:
         first_inverse: A different inverter for the first level (for example damped
             least squares for the tip while the null-space levels stay exact).
     """
+
+    _watched = frozenset({"strategy", "inverse", "first_inverse"})
 
     def __init__(
         self,

@@ -22,12 +22,13 @@ import numpy as np
 from toolkit.errors import InputError
 from toolkit.linalg import identity
 from toolkit.potentials.base import Potential
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
 
 
-class PotentialTask:
+class PotentialTask(Watched):
     """θ follows the descent of Σ P (and, at acceleration level, the damping of D).
 
     Args:
@@ -36,6 +37,8 @@ class PotentialTask:
         gain: k of the velocity level [1/time unit per unit of ∂P/∂θ].
         name: Task name.
     """
+
+    _watched = frozenset({"potentials", "dissipation", "gain"})
 
     def __init__(
         self,

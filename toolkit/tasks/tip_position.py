@@ -41,6 +41,8 @@ class TipPositionTask(TrackingTask):
         InputError: A gain that is negative or not finite, or a path not in (x, y).
     """
 
+    _watched = TrackingTask._watched | {"trajectory"}
+
     def __init__(
         self, trajectory: Path, gain: float = 10.0, c1: float = 50.0, c2: float = 100.0
     ) -> None:

@@ -23,6 +23,7 @@ import numpy as np
 
 from toolkit import arrays
 from toolkit.errors import InputError
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -33,7 +34,7 @@ def _vector(values: np.ndarray, what: str) -> np.ndarray:
     return arrays.vector(values, f"the task's {what} value", error=InputError)
 
 
-class TrackingTask:
+class TrackingTask(Watched):
     """A task variable that follows a desired value (base of the tip, pose, point and joint tasks).
 
     Args:
@@ -41,7 +42,12 @@ class TrackingTask:
         gain: K of the velocity level [1/time unit].
         c1: c₁ of (5.4) [1/time unit].
         c2: c₂ of (5.4) [1/time unit²].
+
+    The gains are watched (:mod:`toolkit.watched`): a cache of them is read again when one
+    is set.
     """
+
+    _watched = frozenset({"gain", "c1", "c2"})
 
     def __init__(self, name: str, gain: float, c1: float, c2: float) -> None:
         for key, value in (("gain", gain), ("c1", c1), ("c2", c2)):

@@ -37,13 +37,22 @@ inline double planar_manipulability(const std::vector<double> &J, int n) {
   return std::sqrt(det);
 }
 
+// w for the weights, in O(n) where it is well conditioned: w² = ac − b² of J₁J₁ᵀ =
+// [[a, b], [b, c]] loses about ε (a + c)² to cancellation, a relative error of w below
+// 10⁻¹² where w² > 10⁻⁴ (a + c)²; below that the error-free minors (O(n²)) give w.
+inline double weights_manipulability(const std::vector<double> &J, int n, double a, double b,
+                                     double c) {
+  const double gram = a * c - b * b, scale = (a + c) * (a + c);
+  if (gram > 1e-4 * scale) return std::sqrt(gram);
+  return planar_manipulability(J, n);
+}
+
 // ∂w/∂q [m²/rad] into `gradient` (n), with `own` (n) as work space. False where the
 // reference takes the SVD for the weights W = adj(J₁J₁ᵀ)J₁/w (w ≤ 10⁻⁶ (a + c), or n < 2).
 inline bool manipulability_gradient(const PlanarState &s, std::vector<double> &gradient,
                                     std::vector<double> &own) {
   const int n = s.n;
   const std::vector<double> &J = s.J;
-  const double value = planar_manipulability(J, n);
   if (n < 2) return false;
   double a = 0.0, b = 0.0, c = 0.0;
   for (int j = 0; j < n; j++) {
@@ -51,6 +60,7 @@ inline bool manipulability_gradient(const PlanarState &s, std::vector<double> &g
     b += J[j] * J[n + j];
     c += J[n + j] * J[n + j];
   }
+  const double value = weights_manipulability(J, n, a, b, c);
   if (!(value > 1e-6 * (a + c))) return false;  // GRAM_THRESHOLD
   double below_x = 0.0, below_y = 0.0, above = 0.0;
   for (int j = 0; j < n; j++) {

@@ -35,7 +35,7 @@ struct PriorityWork {
   std::vector<double> inverse, projector, x1;
   void resize(int n) {
     inverse.assign(2 * n, 0.0);
-    projector.assign(n * n, 0.0);
+    projector.assign(n <= 2 ? n * n : 0, 0.0);  // formed for n = 2 only
     x1.assign(n, 0.0);
   }
 };
@@ -70,6 +70,24 @@ inline Status two_level_exact(const std::vector<double> &J, const double b1[2],
     inverse[2 * j] = J[j] * g00 + J[n + j] * g01;
     inverse[2 * j + 1] = J[j] * g01 + J[n + j] * g11;
   }
+  for (int j = 0; j < n; j++) x1[j] = inverse[2 * j] * b1[0] + inverse[2 * j + 1] * b1[1];
+  if (n > 2) {
+    // (I − J₁⁺J₁) v = v − J₁⁺(J₁ v) with v = b₂ − x₁: O(n), no projector formed. (For
+    // n > 2 the projector has trace n − 2 ≥ 1, so its largest entry is at least 1/n and
+    // the reference never takes it for round-off.)
+    double u0 = 0.0, u1 = 0.0;
+    for (int j = 0; j < n; j++) {
+      const double v = b2[j] - x1[j];
+      u0 += J[j] * v;
+      u1 += J[n + j] * v;
+    }
+    double finite = 0.0;
+    for (int i = 0; i < n; i++) {
+      x[i] = x1[i] + ((b2[i] - x1[i]) - (inverse[2 * i] * u0 + inverse[2 * i + 1] * u1));
+      finite += x[i];
+    }
+    return std::isfinite(finite) ? SOLVED : NOT_FINITE;
+  }
   double largest_entry = 0.0;
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++) {
@@ -80,7 +98,6 @@ inline Status two_level_exact(const std::vector<double> &J, const double b1[2],
     }
   // No null space left: what remains is round-off.
   if (largest_entry < 1e-10) std::fill(projector.begin(), projector.end(), 0.0);
-  for (int j = 0; j < n; j++) x1[j] = inverse[2 * j] * b1[0] + inverse[2 * j + 1] * b1[1];
   double finite = 0.0;
   for (int i = 0; i < n; i++) {
     double step = 0.0;
