@@ -10,17 +10,19 @@ exact priority solver, with three obstacles placed relative to the arm's reach R
 - ``thesis``: the thesis's P_o of (5.12) at the link midpoints;
 - ``manipulability``: p = −w of (5.16).
 
-The kernel is the sequence of Pinocchio and coal calls that the compiled evaluation
-makes, made directly on fresh data: forward kinematics with q̇, joint Jacobians, frame
+The kernel is the sequence of Pinocchio and coal calls an evaluation needs, made from
+Python directly on fresh data: forward kinematics with q̇, joint Jacobians, frame
 placements; at acceleration level also the tip's classical acceleration and ABA (the
 potential task's free acceleration, 5.9); with the clearance potential also the geometry
 placements and all distances (with the scene's distance requests: signed, GJK to 1e-12).
 (The tip Jacobian is formed from the joint Jacobians, so Pinocchio's frame Jacobian is no
 longer called; the rows measured before the compiled path counted it, and CRBA and RNEA in
-place of ABA.) Each row times three calls interleaved, on the same states: the evaluation
-on the compiled path, the same evaluation on the numpy reference path
-(:func:`toolkit.compiled.reference_path`) and the kernel; medians are reported, and their
-ratios are what a busy machine leaves comparable.
+place of ABA.) The evaluation of every row is the fused step
+(:mod:`toolkit.compiled.fused`), which makes these calls in C++ (and computes only the
+distances of pairs that can act), so it can take less than its kernel. Each row times three
+calls interleaved, on the same states: the evaluation, the same evaluation on the numpy
+reference path (:func:`toolkit.compiled.reference_path`) and the kernel; medians are
+reported, and their ratios are what a busy machine leaves comparable.
 """
 
 from __future__ import annotations
