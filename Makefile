@@ -11,7 +11,7 @@ setup: $(STAMP)
 # --no-compile: pip does not byte-compile the 1.7 GB it installs (71 s -> 44 s on a fresh
 # venv here); Python compiles a module the first time it is imported, and keeps it (so the
 # first test run pays part of it back: `make test` on a fresh clone took as long).
-$(STAMP): pyproject.toml setup.py toolkit/compiled/step_kernels.c toolkit/compiled/fused_step.cpp $(wildcard toolkit/compiled/fused/*.hpp) | compiler
+$(STAMP): pyproject.toml setup.py toolkit/compiled/step_kernels.c toolkit/compiled/fused_step.cpp $(wildcard toolkit/compiled/fused/*.hpp) toolkit/compiled/shared/step_math.h | compiler
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.7 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip

@@ -6,6 +6,8 @@ library folders of the two extensions:
 
 - ``toolkit.compiled._step_kernels`` (``step_kernels.c``): the C kernels, against numpy's
   headers;
+- both include ``toolkit/compiled/shared/step_math.h``, the arithmetic they share (the
+  two-level solve, the manipulability gradient, the joint-limit gradient);
 - ``toolkit.compiled._fused_step`` (``fused_step.cpp``): the whole control step of the
   task-priority controller in one call, on Pinocchio's own C++, against the headers and
   libraries of the pin wheel (its cmeel prefix: Pinocchio, boost, coal) and Eigen's from
@@ -22,6 +24,9 @@ from pathlib import Path
 
 import numpy
 from setuptools import Extension, setup
+
+#: The arithmetic both extensions include (written once, in C99 that C++ compiles too).
+SHARED = "toolkit/compiled/shared/step_math.h"
 
 
 def cmeel_prefix() -> Path | None:
@@ -51,7 +56,10 @@ def fused_step() -> list[Extension]:
         Extension(
             "toolkit.compiled._fused_step",
             sources=["toolkit/compiled/fused_step.cpp"],
-            depends=sorted(str(p) for p in Path("toolkit/compiled/fused").glob("*.hpp")),
+            depends=[
+                SHARED,
+                *sorted(str(p) for p in Path("toolkit/compiled/fused").glob("*.hpp")),
+            ],
             include_dirs=[
                 numpy.get_include(),
                 str(include),
@@ -103,6 +111,7 @@ setup(
         Extension(
             "toolkit.compiled._step_kernels",
             sources=["toolkit/compiled/step_kernels.c"],
+            depends=[SHARED],
             include_dirs=[numpy.get_include()],
             extra_compile_args=["-O2", "-std=c99", "-fno-fast-math", "-ffp-contract=off"],
             optional=True,

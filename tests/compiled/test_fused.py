@@ -16,6 +16,7 @@ import warnings
 import numpy as np
 import pytest
 
+from tests.compiled.fused_controllers import TOLERANCE, compare, raises_alike
 from tests.random_arms import random_planar_urdf
 from toolkit import compiled
 from toolkit.bench.evaluation import arm_model, build_controller
@@ -40,7 +41,6 @@ from toolkit.tasks import PotentialTask, TipPositionTask
 from toolkit.trajectories.curves import CircularArc
 from toolkit.trajectories.straight_line import straight_line
 
-TOLERANCE = 1e-10
 LEVELS: tuple[Level, ...] = ("velocity", "acceleration")
 
 
@@ -73,17 +73,13 @@ def _states(model: PlanarModel, count: int, seed: int) -> list[tuple[np.ndarray,
     ]
 
 
-def _compare(controller: TaskPriorityController, t: float, q: object, qd: object) -> bool:
-    """evaluate against the reference at one state; whether the fused step took it."""
-    x = controller.evaluate(t, q, qd)  # type: ignore[arg-type]
-    taken = controller.last_solution is None
-    with compiled.reference_path():
-        reference = controller.evaluate(t, q, qd)  # type: ignore[arg-type]
-        assert controller.last_solution is not None  # the reference path never fuses
-    scale = max(1.0, float(np.abs(reference).max()))
-    assert x.shape == reference.shape
-    assert float(np.abs(x - reference).max()) <= TOLERANCE * scale
-    return taken
+def _fused_arm4(level: Level, seed: int) -> tuple[TaskPriorityController, np.ndarray, np.ndarray]:
+    """arm4's controller at ``level`` and a seeded state, the fused step checked at it."""
+    model = arm_model("arm4")
+    controller = _controller(model, level)
+    q, qd = _states(model, 1, seed)[0]
+    assert compare(controller, 0.3, q, qd)
+    return controller, q, qd
 
 
 def _gravity_arm() -> PlanarModel:
@@ -108,7 +104,7 @@ def test_the_fused_step_equals_the_python_path(name: str, level: Level) -> None:
     model = MODELS[name]()
     controller = _controller(model, level)
     assert controller.fused_reason == ""
-    taken = [_compare(controller, 0.3, q, qd) for q, qd in _states(model, 12, 1)]
+    taken = [compare(controller, 0.3, q, qd) for q, qd in _states(model, 12, 1)]
     assert sum(taken) >= 10  # the closed form is the branch almost everywhere
 
 
@@ -119,7 +115,7 @@ def test_the_line_is_sampled_by_its_timing_law_in_the_step(profile: str, t: floa
     path = straight_line((0.6, 0.9), (1.1, -0.4), 1.0, profile)  # type: ignore[arg-type]
     controller = _controller(model, "acceleration", path=path)
     q, qd = _states(model, 1, 2)[0]
-    assert _compare(controller, t, q, qd)
+    assert compare(controller, t, q, qd)
 
 
 def test_another_path_is_sampled_in_python_and_the_step_fused() -> None:
@@ -128,7 +124,7 @@ def test_another_path_is_sampled_in_python_and_the_step_fused() -> None:
     controller = _controller(model, "acceleration", path=arc)
     assert controller.fused_reason == ""
     for q, qd in _states(model, 4, 3):
-        assert _compare(controller, 0.6, q, qd)
+        assert compare(controller, 0.6, q, qd)
 
 
 def test_a_damped_first_level_is_fused_where_it_does_not_damp() -> None:
@@ -137,9 +133,9 @@ def test_a_damped_first_level_is_fused_where_it_does_not_damp() -> None:
     solver = PrioritySolver(first_inverse=DampedPseudoInverse(epsilon=1e-3, max_damping=0.1))
     controller = _controller(model, "velocity", solver=solver)
     assert controller.fused_reason == ""
-    assert all(_compare(controller, 0.3, q, qd) for q, qd in _states(model, 6, 4))
+    assert all(compare(controller, 0.3, q, qd) for q, qd in _states(model, 6, 4))
     stretched = np.zeros(model.dof)
-    assert not _compare(controller, 0.3, stretched, stretched)  # the Python path damps it
+    assert not compare(controller, 0.3, stretched, stretched)  # the Python path damps it
 
 
 def test_a_singular_arm_falls_back_to_the_svd_of_the_python_path() -> None:
@@ -147,7 +143,7 @@ def test_a_singular_arm_falls_back_to_the_svd_of_the_python_path() -> None:
     for level in LEVELS:
         controller = _controller(model, level)
         zeros = np.zeros(model.dof)
-        assert not _compare(controller, 0.3, zeros, zeros)  # w = 0: the SVD branch
+        assert not compare(controller, 0.3, zeros, zeros)  # w = 0: the SVD branch
         assert controller.fused_reason == ""
 
 
@@ -187,7 +183,7 @@ def test_arrays_from_other_sources_give_the_same_command(convert: object) -> Non
     q_in, qd_in = convert(q), convert(qd)  # type: ignore[operator]
     got = controller.evaluate(0.3, q_in, qd_in)
     # a float32 state is another state: compare with the reference at the same input
-    _compare(controller, 0.3, q_in, qd_in)
+    compare(controller, 0.3, q_in, qd_in)
     if not isinstance(q_in, np.ndarray) or q_in.dtype.itemsize >= 8:
         np.testing.assert_allclose(
             got, expected, rtol=0, atol=TOLERANCE * max(1, np.abs(expected).max())
@@ -202,19 +198,15 @@ def test_a_state_that_is_not_finite_or_in_range_is_refused_as_by_the_python_path
     controller = _controller(model, "velocity")
     q = np.zeros(model.dof) + 0.3
     q[2] = bad
-    with pytest.raises(ToolkitError) as fused_error:
-        controller.evaluate(0.3, q)
-    with compiled.reference_path(), pytest.raises(ToolkitError) as reference_error:
-        controller.evaluate(0.3, q)
-    assert str(fused_error.value) == str(reference_error.value)
+    raises_alike(controller, 0.3, q)
 
 
 def test_a_time_that_is_not_a_float_is_read_by_the_python_path() -> None:
     model = arm_model("arm4")
     controller = _controller(model, "velocity")
     q, _ = _states(model, 1, 7)[0]
-    assert not _compare(controller, 0, q, None)  # an int: the Python path converts it
-    assert _compare(controller, np.float64(0.25), q, None)  # a float subclass is read
+    assert not compare(controller, 0, q, None)  # an int: the Python path converts it
+    assert compare(controller, np.float64(0.25), q, None)  # a float subclass is read
 
 
 def test_the_state_after_a_fused_evaluation_is_the_state_at_q() -> None:
@@ -236,20 +228,17 @@ def test_the_state_after_a_fused_evaluation_is_the_state_at_q() -> None:
 
 
 def test_the_step_is_made_again_when_the_tasks_change() -> None:
-    model = arm_model("arm4")
-    controller = _controller(model, "acceleration")
-    q, qd = _states(model, 1, 9)[0]
-    assert _compare(controller, 0.3, q, qd)
+    controller, q, qd = _fused_arm4("acceleration", 9)
     task = controller.tasks[1]
     assert isinstance(task, PotentialTask)
     task.dissipation = (Dissipation(3.0),)
-    assert _compare(controller, 0.3, q, qd)  # the new k_D is read
+    assert compare(controller, 0.3, q, qd)  # the new k_D is read
     tip = controller.tasks[0]
     assert isinstance(tip, TipPositionTask)
     tip.c2 = 7.0
-    assert _compare(controller, 0.3, q, qd)
-    task.potentials = (*task.potentials, PosturePotential(np.zeros(model.dof), 1.0))
-    assert not _compare(controller, 0.3, q, qd)  # a potential the step does not have
+    assert compare(controller, 0.3, q, qd)
+    task.potentials = (*task.potentials, PosturePotential(np.zeros(controller.model.dof), 1.0))
+    assert not compare(controller, 0.3, q, qd)  # a potential the step does not have
     assert "PosturePotential" in controller.fused_reason
 
 
@@ -264,7 +253,7 @@ def test_what_the_step_does_not_cover_says_why() -> None:
     assert "not revolute" in _controller(prismatic, "velocity").fused_reason
     for controller in (chiaverini, one_task):
         q, qd = _states(model, 1, 10)[0]
-        assert not _compare(controller, 0.3, q, qd)
+        assert not compare(controller, 0.3, q, qd)
 
 
 def test_the_bench_rows_of_manipulability_are_fused() -> None:
@@ -296,8 +285,8 @@ def test_without_the_extension_one_warning_and_the_python_path(
         first = _controller(model, "velocity")
         second = _controller(model, "acceleration")
         q, qd = _states(model, 1, 11)[0]
-        assert not _compare(first, 0.3, q, qd)
-        assert not _compare(second, 0.3, q, qd)
+        assert not compare(first, 0.3, q, qd)
+        assert not compare(second, 0.3, q, qd)
     messages = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
     assert len(messages) == 1 and "fused control step is not used" in messages[0]
     assert first.fused_reason == "the fused step's extension is not in use"
@@ -312,10 +301,7 @@ def test_the_extension_is_built_and_in_use() -> None:
 
 def test_a_constant_set_in_place_is_read_again() -> None:
     # every watched constant the step reads: the next evaluation takes the new value
-    model = arm_model("arm4")
-    controller = _controller(model, "acceleration")
-    q, qd = _states(model, 1, 12)[0]
-    assert _compare(controller, 0.3, q, qd)
+    controller, q, qd = _fused_arm4("acceleration", 12)
     task = controller.tasks[1]
     assert isinstance(task, PotentialTask)
     manipulability, limits = task.potentials
@@ -329,18 +315,15 @@ def test_a_constant_set_in_place_is_read_again() -> None:
     ]
     for target, name, value in changes:
         setattr(target, name, value)
-        assert _compare(controller, 0.3, q, qd), name  # fused again, with the new value
+        assert compare(controller, 0.3, q, qd), name  # fused again, with the new value
 
 
 def test_a_new_path_replaces_the_old_one_without_comparing_arrays() -> None:
-    model = arm_model("arm4")
-    controller = _controller(model, "acceleration")
-    q, qd = _states(model, 1, 13)[0]
-    assert _compare(controller, 0.3, q, qd)
+    controller, q, qd = _fused_arm4("acceleration", 13)
     tip = controller.tasks[0]
     assert isinstance(tip, TipPositionTask)
     tip.trajectory = straight_line((0.5, 0.3), (0.2, -0.3), 1.0)  # same class, other arrays
-    assert _compare(controller, 0.3, q, qd)
+    assert compare(controller, 0.3, q, qd)
     with compiled.reference_path():
         controller.evaluate(0.3, q, qd)  # the reference path never plans
 
@@ -353,7 +336,7 @@ def test_an_unrelated_assignment_keeps_the_plan() -> None:
     step = controller._fused.step
     Dissipation(1.0).gain = 2.0  # another object's watched attribute: compared, kept
     _controller(model, "velocity")  # a new controller: the same
-    assert _compare(controller, 0.3, q, None)
+    assert compare(controller, 0.3, q, None)
     assert controller._fused.step is step
 
 
@@ -379,7 +362,7 @@ def test_gravity_is_read_as_the_state_reads_it() -> None:
     model.model.gravity = pinocchio.Motion.Zero()  # after the state was made: it compensates
     assert not np.any(model.model.gravity.linear) and controller.state.has_gravity
     for q, qd in _states(model, 3, 16):
-        assert _compare(controller, 0.3, q, qd)
+        assert compare(controller, 0.3, q, qd)
 
 
 def test_a_path_that_raises_and_a_bad_state_raise_as_the_python_path() -> None:
@@ -391,8 +374,4 @@ def test_a_path_that_raises_and_a_bad_state_raise_as_the_python_path() -> None:
     arc = Refusing(np.array([0.2, 0.3]), 0.4, 0.0, 2.0, 1.5)
     controller = _controller(model, "velocity", path=arc)
     for q in (np.zeros(3), np.full(model.dof, np.nan), np.full(model.dof, 0.3)):
-        with pytest.raises(ToolkitError) as fused_error:
-            controller.evaluate(0.3, q)
-        with compiled.reference_path(), pytest.raises(ToolkitError) as reference_error:
-            controller.evaluate(0.3, q)
-        assert str(fused_error.value) == str(reference_error.value)
+        raises_alike(controller, 0.3, q)

@@ -4,11 +4,10 @@ domain it falls back to the Python path, which raises what it raises."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 import pytest
 
+from tests.compiled.fused_controllers import clearance_controller, fused_commands, raises_alike
 from toolkit import compiled
 from toolkit.bench.evaluation import TIME, arm_model, build_controller, obstacles_for, reach
 from toolkit.collision.scene import CollisionScene
@@ -17,10 +16,7 @@ from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 from toolkit.obstacles import circle
 from toolkit.obstacles.shapes import Obstacle
-from toolkit.potentials import ClearancePotential, JointLimitPotential
 from toolkit.simulation.controller import TaskPriorityController
-from toolkit.tasks import PotentialTask, TipPositionTask
-from toolkit.trajectories.straight_line import straight_line
 
 pytestmark = pytest.mark.skipif(
     compiled.fused.extension() is None, reason="the fused step's extension is not built"
@@ -60,20 +56,6 @@ def _near_states(
     raise AssertionError(f"no {count} states near the obstacles for '{model.name}'")
 
 
-def _assert_fused_equals_reference(
-    controller: TaskPriorityController, states: Sequence[tuple[np.ndarray, np.ndarray]]
-) -> None:
-    assert controller.fused_reason == ""
-    for q, qd in states:
-        x = controller.evaluate(TIME, q, qd)
-        assert controller.last_solution is None  # the fused step answered
-        with compiled.reference_path():
-            reference = controller.evaluate(TIME, q, qd)
-        assert controller.last_solution is not None
-        scale = float(np.max(np.abs(reference)))
-        np.testing.assert_allclose(x, reference, rtol=1e-10, atol=1e-10 * scale)
-
-
 _MODELS: dict[str, PlanarModel] = {}
 
 
@@ -90,7 +72,7 @@ def test_fused_obstacle_potentials_equal_the_reference(
     arm: str, level: str, potential: str
 ) -> None:
     controller = build_controller(_model(arm), level, potential)  # type: ignore[arg-type]
-    _assert_fused_equals_reference(controller, _near_states(controller, 3, seed=len(arm)))
+    fused_commands(controller, _near_states(controller, 3, seed=len(arm)))
 
 
 def _midpoint_circle(model: PlanarModel, q: np.ndarray, link: int, active: bool) -> Obstacle:
@@ -109,7 +91,7 @@ def test_inactive_obstacles_contribute_nothing(level: str, potential: str) -> No
     q = states[0][0]
     obstacles = (*obstacles_for(model), _midpoint_circle(model, q, 2, active=False))
     controller = build_controller(model, level, potential, obstacles)  # type: ignore[arg-type]
-    _assert_fused_equals_reference(controller, states)
+    fused_commands(controller, states)
 
 
 @pytest.mark.parametrize("potential", POTENTIALS)
@@ -120,28 +102,13 @@ def test_outside_the_domain_the_python_path_raises(level: str, potential: str) -
     obstacles = (*obstacles_for(model), _midpoint_circle(model, q, 2, active=True))
     controller = build_controller(model, level, potential, obstacles)  # type: ignore[arg-type]
     assert controller.fused_reason == ""
-    with compiled.reference_path(), pytest.raises(ToolkitError) as reference:
-        controller.evaluate(TIME, q)
-    with pytest.raises(type(reference.value)) as fused:
-        controller.evaluate(TIME, q)
-    assert str(fused.value) == str(reference.value)
-
-
-def _clearance_controller(model: PlanarModel, scene: CollisionScene) -> TaskPriorityController:
-    R = reach(model)
-    line = straight_line((0.45 * R, 0.2 * R), (0.3 * R, -0.3 * R), 1.0)
-    potentials = [
-        ClearancePotential(1e-3 * R**2, INFLUENCE * R),
-        JointLimitPotential(np.full(model.dof, 2.9), 0.5),
-    ]
-    tasks = [TipPositionTask(line), PotentialTask(potentials)]
-    return TaskPriorityController(model, tasks, "velocity", scene=scene)
+    raises_alike(controller, TIME, q)
 
 
 def test_a_cutoff_below_the_influence_distance_is_not_fused() -> None:
     model = _model("arm7")
     cutoff = 0.5 * INFLUENCE * reach(model)
-    controller = _clearance_controller(
+    controller = clearance_controller(
         model, CollisionScene(model, obstacles_for(model), cutoff=cutoff)
     )
     assert "cutoff" in controller.fused_reason
@@ -150,7 +117,7 @@ def test_a_cutoff_below_the_influence_distance_is_not_fused() -> None:
 def test_a_cutoff_at_the_influence_distance_is_fused() -> None:
     model = _model("arm7")
     cutoff = INFLUENCE * reach(model)
-    controller = _clearance_controller(
+    controller = clearance_controller(
         model, CollisionScene(model, obstacles_for(model), cutoff=cutoff)
     )
-    _assert_fused_equals_reference(controller, _near_states(controller, 3, seed=3))
+    fused_commands(controller, _near_states(controller, 3, seed=3))

@@ -7,11 +7,11 @@ touch it falls back to the Python path, which raises what it raises."""
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
 
 import numpy as np
 import pytest
 
+from tests.compiled.fused_controllers import clearance_controller, fused_commands, raises_alike
 from tests.random_arms import random_planar_urdf
 from toolkit import compiled
 from toolkit.bench.evaluation import TIME, arm_model, obstacles_for, reach
@@ -20,13 +20,11 @@ from toolkit.errors import ToolkitError
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.loader import load
 from toolkit.model.planar_model import PlanarModel
-from toolkit.potentials import ClearancePotential, JointLimitPotential
+from toolkit.potentials import ClearancePotential
 from toolkit.scenarios import build, load_scenario
 from toolkit.scenarios.build import RunSetup
 from toolkit.scenarios.registry import hyper_names
 from toolkit.simulation.controller import TaskPriorityController
-from toolkit.tasks import PotentialTask, TipPositionTask
-from toolkit.trajectories.straight_line import straight_line
 
 pytestmark = pytest.mark.skipif(
     compiled.fused.extension() is None, reason="the fused step's extension is not built"
@@ -92,24 +90,6 @@ def _self_states(
     raise AssertionError(f"no {count} states with a self pair acting for '{controller.model.name}'")
 
 
-def _compare(
-    controller: TaskPriorityController, states: Sequence[tuple[np.ndarray, np.ndarray]]
-) -> list[np.ndarray]:
-    """The fused commands at the states, each checked against the reference's."""
-    assert controller.fused_reason == ""
-    commands = []
-    for q, qd in states:
-        x = controller.evaluate(TIME, q, qd)
-        assert controller.last_solution is None  # the fused step answered
-        with compiled.reference_path():
-            reference = controller.evaluate(TIME, q, qd)
-        assert controller.last_solution is not None
-        scale = max(1.0, float(np.max(np.abs(reference))))
-        np.testing.assert_allclose(x, reference, rtol=0.0, atol=1e-10 * scale)
-        commands.append(x)
-    return commands
-
-
 def _without_self_contact(built: RunSetup) -> TaskPriorityController:
     """The world's controller on a scene of the same obstacles and cutoff, self pairs off."""
     controller = built.controller
@@ -146,7 +126,7 @@ def test_the_self_pairs_equal_the_reference(world: str, level: str) -> None:
     built = _built(f"hyper/{world}_priority_{level}")
     controller = built.controller
     states = _self_states(controller, built.q0, built.qd0, 0.5, 3, seed=len(world))
-    commands = _compare(controller, states)
+    commands = fused_commands(controller, states)
     # the self pairs are in the command: without them the fused step answers otherwise
     plain = _without_self_contact(built)
     assert plain.fused_reason == ""
@@ -161,21 +141,14 @@ def _arm_controller(
     self_contact: bool, cutoff: float | None = None, model: PlanarModel | None = None
 ) -> TaskPriorityController:
     model = arm_model("arm7") if model is None else model
-    R = reach(model)
     scene = CollisionScene(model, obstacles_for(model), cutoff=cutoff, self_contact=self_contact)
-    line = straight_line((0.45 * R, 0.2 * R), (0.3 * R, -0.3 * R), 1.0)
-    potentials = [
-        ClearancePotential(1e-3 * R**2, INFLUENCE * R),
-        JointLimitPotential(np.full(model.dof, 2.9), 0.5),
-    ]
-    tasks = [TipPositionTask(line), PotentialTask(potentials)]
-    return TaskPriorityController(model, tasks, "velocity", scene=scene)
+    return clearance_controller(model, scene)
 
 
 def test_an_arm_with_self_contact_equals_the_reference() -> None:
     controller = _arm_controller(self_contact=True)
     n = controller.model.dof
-    _compare(controller, _self_states(controller, np.zeros(n), np.zeros(n), 1.2, 3, seed=7))
+    fused_commands(controller, _self_states(controller, np.zeros(n), np.zeros(n), 1.2, 3, seed=7))
 
 
 def test_links_at_different_heights_equal_the_reference() -> None:
@@ -190,7 +163,7 @@ def test_links_at_different_heights_equal_the_reference() -> None:
     assert scene is not None and len(scene.self_pairs)
     assert all(row[8] == 0 for row in scene.self_pair_bounds())
     n = model.dof
-    _compare(controller, _self_states(controller, np.zeros(n), np.zeros(n), 1.0, 3, seed=14))
+    fused_commands(controller, _self_states(controller, np.zeros(n), np.zeros(n), 1.0, 3, seed=14))
 
 
 def test_a_cutoff_below_the_influence_distance_is_not_fused_with_self_contact() -> None:
@@ -215,8 +188,4 @@ def test_links_that_touch_fall_back_to_the_python_path() -> None:
     else:
         raise AssertionError("no state with two links touching and no wall touched")
     assert controller.fused_reason == ""
-    with compiled.reference_path(), pytest.raises(ToolkitError) as reference:
-        controller.evaluate(TIME, q)
-    with pytest.raises(type(reference.value)) as fused:
-        controller.evaluate(TIME, q)
-    assert str(fused.value) == str(reference.value)
+    raises_alike(controller, TIME, q)

@@ -1,4 +1,9 @@
-"""The compiled path of the control step: C kernels behind today's interfaces.
+"""The compiled control step: the fused C++ step, and C kernels behind the Python interfaces.
+
+The fused step (:mod:`toolkit.compiled.fused`, the extension ``_fused_step`` on Pinocchio's
+and coal's own C++) evaluates the thesis's controller in one call; which controllers it
+covers is decided by :mod:`toolkit.simulation.fused_plan`. Everything else runs the C
+kernels below and numpy.
 
 The kernels (the extension ``toolkit.compiled._step_kernels``, source
 ``toolkit/compiled/step_kernels.c``, signatures in ``_step_kernels.pyi``) fuse the per-step

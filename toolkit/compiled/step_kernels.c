@@ -24,16 +24,18 @@
 #include <numpy/arrayobject.h>
 #include <math.h>
 
+#include "shared/step_math.h" /* the arithmetic the fused step shares */
+
 /* The interface version: toolkit/compiled/switch.py refuses a build whose ABI differs (an
  * extension built from older source), and runs the numpy path with one warning. Raise it
  * whenever a kernel is added or changes its arguments or results. */
 #define ABI 4
 
-/* Statuses of two_level_exact. */
-#define SOLVED 0
-#define NOT_CLOSED_FORM 1
-#define NOT_FINITE 2
-#define DAMPED 3
+/* Statuses of two_level_exact (those of shared/step_math.h). */
+#define SOLVED STEP_SOLVED
+#define NOT_CLOSED_FORM STEP_NOT_CLOSED_FORM
+#define NOT_FINITE STEP_NOT_FINITE
+#define DAMPED STEP_DAMPED
 
 /* ---- argument handling ------------------------------------------------------------- */
 
@@ -649,83 +651,17 @@ static PyObject *two_level_exact(PyObject *self, PyObject *args) {
     if (!xa || !inva || !pa) goto fail;
     const double *J = D(Ja), *b1 = D(b1a), *b2 = D(b2a);
     double *x = D(xa), *inverse = D(inva), *projector = D(pa);
-    int status = SOLVED;
-    double s1 = 0.0, s2 = 0.0;
+    double s1 = 0.0, s2 = 0.0, trace = 0.0;
     long rank = 0;
-    double total = b1[0] + b1[1];
-    for (npy_intp j = 0; j < n; j++) total += J[j] + J[n + j] + b2[j];
-    if (!isfinite(total)) {
-        status = NOT_FINITE;
-        goto done;
-    }
-    double a = 0.0, b = 0.0, c = 0.0;
-    for (npy_intp j = 0; j < n; j++) {
-        a += J[j] * J[j];
-        b += J[j] * J[n + j];
-        c += J[n + j] * J[n + j];
-    }
-    double half_trace = 0.5 * (a + c), spread = hypot(0.5 * (a - c), b);
-    double largest = half_trace + spread;
-    if (n < 2 || !(isfinite(largest) && largest > 0.0)) {
-        status = NOT_CLOSED_FORM;
-        goto done;
-    }
-    double smallest = (a * c - b * b) / largest;
-    if (!(smallest > largest / (condition * condition))) {
-        status = NOT_CLOSED_FORM;
-        goto done;
-    }
-    s1 = sqrt(largest);
-    s2 = sqrt(smallest);
-    if (!(s2 > rcond * s1)) {
-        status = NOT_CLOSED_FORM;
-        goto done;
-    }
-    if (epsilon >= 0.0 && s2 < epsilon) {
-        double ratio = s2 / epsilon, lam2 = (1.0 - ratio * ratio) * max_damping * max_damping;
-        if (lam2 > 0.0) {
-            status = DAMPED;
-            goto done;
-        }
-    }
-    double det = a * c - b * b, g00 = c / det, g01 = -b / det, g11 = a / det;
-    for (npy_intp j = 0; j < n; j++) {
-        inverse[2 * j] = J[j] * g00 + J[n + j] * g01;
-        inverse[2 * j + 1] = J[j] * g01 + J[n + j] * g11;
-    }
-    double largest_entry = 0.0, trace = 0.0;
-    for (npy_intp i = 0; i < n; i++) {
-        for (npy_intp j = 0; j < n; j++) {
-            double value = (i == j ? 1.0 : 0.0) - (inverse[2 * i] * J[j] + inverse[2 * i + 1] * J[n + j]);
-            projector[i * n + j] = value;
-            if (fabs(value) > largest_entry) largest_entry = fabs(value);
-        }
-        trace += projector[i * n + i];
-    }
-    if (largest_entry < 1e-10) { /* no null space left: what remains is round-off */
-        for (npy_intp k = 0; k < n * n; k++) projector[k] = 0.0;
-        trace = 0.0;
-    }
-    double *x1 = PyMem_Malloc((size_t)n * sizeof(double));
+    double *x1 = PyMem_Malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
     if (x1 == NULL) {
         PyErr_NoMemory();
         goto fail;
     }
-    for (npy_intp j = 0; j < n; j++) x1[j] = inverse[2 * j] * b1[0] + inverse[2 * j + 1] * b1[1];
-    double finite = 0.0;
-    for (npy_intp i = 0; i < n; i++) {
-        double step = 0.0;
-        for (npy_intp j = 0; j < n; j++) step += projector[i * n + j] * (b2[j] - x1[j]);
-        x[i] = x1[i] + step;
-        finite += x[i];
-    }
+    int status = two_level_closed_form(J, b1, b2, n, rcond, epsilon, max_damping, condition, x,
+                                       inverse, projector, x1, &s1, &s2, &trace);
     PyMem_Free(x1);
-    if (!isfinite(finite)) {
-        status = NOT_FINITE;
-        goto done;
-    }
-    rank = lround(trace);
-done:
+    if (status == SOLVED) rank = lround(trace);
     release(Ja, b1a, b2a, NULL, NULL, NULL, NULL, NULL);
     return Py_BuildValue("iNNddNl", status, xa, inva, s1, s2, pa, rank);
 fail:
@@ -837,41 +773,6 @@ fail:
 
 /* ---- Yoshikawa's manipulability (5.16) and the joint-limit barrier (5.13) -------------- */
 
-/* Veltkamp's splitting constant 2^27 + 1 and Dekker's TwoProduct: *p = fl(a b), *e the
- * rounding error (p + e = a b exactly). The operations of _two_product in
- * toolkit/kinematics/manipulability.py, in the same order; no FMA (-ffp-contract=off). */
-#define SPLIT 134217729.0
-static void two_product(double a, double b, double *p, double *e) {
-    double product = a * b;
-    double t = SPLIT * a;
-    double a_hi = t - (t - a);
-    double a_lo = a - a_hi;
-    t = SPLIT * b;
-    double b_hi = t - (t - b);
-    double b_lo = b - b_hi;
-    *p = product;
-    *e = (((a_hi * b_hi - product) + a_hi * b_lo) + a_lo * b_hi) + a_lo * b_lo;
-}
-
-/* w = sqrt(sum_{i<j} m_ij^2) of the (2, n) Jacobian J (row-major), each minor
- * m_ij = x_i y_j - x_j y_i from error-free products: planar_manipulability of
- * toolkit/kinematics/manipulability.py bit for bit (the same operations, the pairs summed in
- * the same order (0,1), (0,2), ..., (n-2, n-1)); tests/test_manipulability_one_way.py holds
- * the two equal with ==. */
-static double planar_manipulability(const double *J, npy_intp n) {
-    double det = 0.0;
-    for (npy_intp i = 0; i < n; i++) {
-        for (npy_intp j = i + 1; j < n; j++) {
-            double p1, e1, p2, e2;
-            two_product(J[i], J[n + j], &p1, &e1);
-            two_product(J[j], J[n + i], &p2, &e2);
-            double minor = (p1 - p2) + (e1 - e2);
-            det += minor * minor;
-        }
-    }
-    return sqrt(det);
-}
-
 /* (found, w, dw/dq): w always (planar_manipulability); dw/dq from W = adj(J J^T) J / w where
  * w > GRAM_THRESHOLD (a + c), found False (the caller takes the SVD for it) below. */
 static PyObject *revolute_manipulability(PyObject *self, PyObject *args) {
@@ -890,36 +791,9 @@ static PyObject *revolute_manipulability(PyObject *self, PyObject *args) {
     if (!out || !own) goto fail;
     const double *J = D(Ja), *vv = D(v), *ww = D(w), *tp = D(tip);
     double *g = D(out), *mine = D(own);
-    int found = 0;
-    double value = planar_manipulability(J, n);
-    if (n >= 2) {
-        double a = 0.0, b = 0.0, c = 0.0;
-        for (npy_intp j = 0; j < n; j++) {
-            a += J[j] * J[j];
-            b += J[j] * J[n + j];
-            c += J[n + j] * J[n + j];
-        }
-        if (value > 1e-6 * (a + c)) { /* GRAM_THRESHOLD of toolkit/kinematics/manipulability.py */
-            found = 1;
-            double below_x = 0.0, below_y = 0.0, above = 0.0;
-            for (npy_intp j = 0; j < n; j++) {
-                double sense = ww[j] > 0.0 ? 1.0 : (ww[j] < 0.0 ? -1.0 : 0.0);
-                double wx = (c * J[j] - b * J[n + j]) / value;
-                double wy = (-b * J[j] + a * J[n + j]) / value;
-                double ax = sense * wx, ay = sense * wy;
-                double arm_x = tp[0] + ww[j] * vv[n + j], arm_y = tp[1] - ww[j] * vv[j];
-                mine[j] = ax * arm_x + ay * arm_y;
-                below_x += ax;
-                below_y += ay;
-                g[j] = below_x * arm_x + below_y * arm_y;
-            }
-            for (npy_intp j = n - 1; j >= 0; j--) {
-                double sense = ww[j] > 0.0 ? 1.0 : (ww[j] < 0.0 ? -1.0 : 0.0);
-                g[j] = -sense * (g[j] + above);
-                above += mine[j];
-            }
-        }
-    }
+    double value = planar_manipulability(J, n), a, b, c;
+    tip_gram(J, n, &a, &b, &c);
+    int found = revolute_manipulability_gradient(J, vv, ww, tp, n, a, b, c, value, g, mine);
     release(v, w, Ja, tip, own, NULL, NULL, NULL);
     return Py_BuildValue("OdN", found ? Py_True : Py_False, value, out);
 fail:
@@ -938,19 +812,7 @@ static PyObject *joint_limit_gradient(PyObject *self, PyObject *args) {
     npy_intp n = PyArray_DIM(q, 0), dims[1] = {n};
     out = new_array(1, dims, 1);
     if (!out) goto fail;
-    const double *qq = D(q), *m = D(qmax);
-    double *g = D(out);
-    int inside = 1;
-    for (npy_intp i = 0; i < n; i++) {
-        if (!(fabs(qq[i]) < m[i])) {
-            inside = 0;
-            break;
-        }
-        if (isfinite(m[i])) {
-            double gap = m[i] * m[i] - qq[i] * qq[i];
-            g[i] = 2.0 * gain * qq[i] / (gap * gap);
-        }
-    }
+    int inside = joint_limit_gradient_into(D(q), D(qmax), n, gain, D(out));
     release(q, qmax, NULL, NULL, NULL, NULL, NULL, NULL);
     return Py_BuildValue("ON", inside ? Py_True : Py_False, out);
 fail:

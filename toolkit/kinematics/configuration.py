@@ -113,14 +113,7 @@ class Configuration:
             ConfigurationError: Wrong lengths or non-finite values.
         """
         n = self._n
-        self.q = state_vector(q, n, "q")
-        self.qd = state_vector(qd, n, "qd")
-        cache = self.__dict__
-        computed: list[str] = cache[COMPUTED]
-        for key in computed:
-            cache.pop(key, None)
-        computed.clear()
-        self._memo.clear()
+        self._adopt(state_vector(q, n, "q"), state_vector(qd, n, "qd"))
         model, data = self.model.model, self.data
         pin.forwardKinematics(model, data, self.q, self.qd, self._zeros)
         pin.computeJointJacobians(model, data)
@@ -142,6 +135,8 @@ class Configuration:
         Args:
             q: θ [rad or m], read-only, (n,).
             qd: θ̇ [rad/s or m/s], read-only, (n,).
+
+        :meth:`update` moves with it, then computes the kinematics.
         """
         self.q = q
         self.qd = qd

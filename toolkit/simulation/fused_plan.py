@@ -43,8 +43,8 @@ from toolkit.potentials.dissipation import Dissipation
 from toolkit.potentials.joint_limits import JointLimitPotential
 from toolkit.potentials.manipulability import ManipulabilityPotential
 from toolkit.potentials.thesis_obstacle import ThesisObstaclePotential
-from toolkit.solver.priority import PrioritySolver
-from toolkit.solver.pseudoinverse import CLOSED_FORM_CONDITION, DampedPseudoInverse, PseudoInverse
+from toolkit.solver.priority import PrioritySolver, closed_form_damping
+from toolkit.solver.pseudoinverse import CLOSED_FORM_CONDITION, PseudoInverse
 from toolkit.tasks.potential_task import PotentialTask
 from toolkit.tasks.tip_position import TipPositionTask
 from toolkit.trajectories.straight_line import StraightLine
@@ -73,12 +73,10 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
     if type(solver.inverse) is not PseudoInverse:
         return (), "the null-space levels are not inverted by the SVD pseudoinverse"
     first = solver.first_inverse
-    if type(first) is PseudoInverse:
-        epsilon, max_damping = -1.0, 0.0
-    elif type(first) is DampedPseudoInverse:
-        epsilon, max_damping = first.epsilon, first.max_damping
-    else:
+    damping = closed_form_damping(first)
+    if damping is None:
         return (), f"the first level is inverted by {type(first).__name__}"
+    rcond, epsilon, max_damping = damping
     tasks = controller.tasks
     if len(tasks) != 2 or type(tasks[0]) is not TipPositionTask:
         return (), "the stack is not the tip task and one potential task"
@@ -130,7 +128,7 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
         tuple(terms),
         tuple(dissipations),
         int(controller.state.has_gravity),
-        (float(first.rcond), float(epsilon), float(max_damping), CLOSED_FORM_CONDITION),
+        (float(rcond), float(epsilon), float(max_damping), CLOSED_FORM_CONDITION),
         float(MAX_STATE),
     )
     return spec, ""

@@ -195,17 +195,15 @@ class PrioritySolver(Watched):
         ):
             return None
         inverter = self.first_inverse
-        if type(inverter) is PseudoInverse:
-            epsilon, max_damping = -1.0, 0.0
-        elif type(inverter) is DampedPseudoInverse:
-            epsilon, max_damping = inverter.epsilon, inverter.max_damping
-        else:
+        damping = closed_form_damping(inverter)
+        if damping is None:
             return None
+        rcond, epsilon, max_damping = damping
         kernels = compiled.kernels()
         if kernels is None:
             return None
         status, x, inverse, s1, s2, projector, rank = kernels.two_level_exact(
-            J, b1, b2, inverter.rcond, epsilon, max_damping, CLOSED_FORM_CONDITION
+            J, b1, b2, rcond, epsilon, max_damping, CLOSED_FORM_CONDITION
         )
         if status != kernels.SOLVED:
             return None
@@ -216,6 +214,20 @@ class PrioritySolver(Watched):
             Inversion(projector, sigma, 0.0, rank),
         )
         return PrioritySolution(x, tuple(levels), inversions, np.zeros((n, n)))
+
+
+def closed_form_damping(inverter: Inverter) -> tuple[float, float, float] | None:
+    """(rcond, ε, λ_max) of a first level's inverter for the closed-form two-level solve.
+
+    ``(rcond, -1, 0)`` for the SVD pseudoinverse (no damping), ``(rcond, ε, λ_max)`` of a
+    :class:`~toolkit.solver.pseudoinverse.DampedPseudoInverse`; None for another inverter,
+    which the closed form (the kernel's and the fused step's) does not reproduce.
+    """
+    if type(inverter) is PseudoInverse:
+        return inverter.rcond, -1.0, 0.0
+    if type(inverter) is DampedPseudoInverse:
+        return inverter.rcond, inverter.epsilon, inverter.max_damping
+    return None
 
 
 def _rows(level: TaskRows, index: int, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -12,6 +12,7 @@
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -87,7 +88,7 @@ struct Step {
       }
       std::fill(term.begin(), term.end(), 0.0);
       if (t.kind == Term::JOINT_LIMITS) {
-        if (!add_joint_limit_gradient(q.data(), t.q_max, t.gain, term)) return OUTSIDE_DOMAIN;
+        if (!joint_limit_gradient(q.data(), t.q_max, t.gain, term)) return OUTSIDE_DOMAIN;
       } else if (t.kind == Term::THESIS) {
         if (!t.thesis.add_gradient(*data, plane, state, t.gain, term)) return OUTSIDE_DOMAIN;
       } else {
