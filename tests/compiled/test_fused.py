@@ -312,6 +312,7 @@ def test_a_constant_set_in_place_is_read_again() -> None:
         (task, "gain", 2.0),
         (controller.tasks[0], "gain", 3.0),
         (controller.tasks[0], "c1", 9.0),
+        (limits, "q_max", np.full(controller.model.dof, 2.0)),  # checked and frozen again
     ]
     for target, name, value in changes:
         setattr(target, name, value)

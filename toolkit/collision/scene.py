@@ -342,7 +342,7 @@ class CollisionScene(Watched):
         self_contact: Whether :meth:`near` and :meth:`compute` include the self pairs.
     """
 
-    _watched = frozenset({"cutoff", "self_contact", "obstacles", "geometry_model"})
+    _watched = frozenset({"cutoff", "self_contact"})  # obstacles: fixed when it is made
 
     def __init__(
         self,

@@ -42,12 +42,21 @@ class JointLimitPotential(Watched):
     _watched = frozenset({"gain", "q_max"})
 
     def __init__(self, q_max: npt.ArrayLike, gain: float) -> None:
-        limits = as_floats(q_max, "joint limits θ_max").reshape(-1)
+        self.q_max = q_max
+        self.gain = require_gain(gain, "k_J")
+
+    @property
+    def q_max(self) -> np.ndarray:
+        """θ_max per joint [rad], read-only; set it to change the limits (checked again)."""
+        return self._q_max
+
+    @q_max.setter
+    def q_max(self, values: npt.ArrayLike) -> None:
+        limits = as_floats(values, "joint limits θ_max").reshape(-1).copy()
         if np.any(~(limits > 0.0)):
             raise InputError(f"joint limits θ_max must be positive [rad], got {limits.tolist()}")
-        limits.setflags(write=False)  # a constant (an in-place change would not be seen)
-        self.q_max = limits
-        self.gain = require_gain(gain, "k_J")
+        limits.setflags(write=False)  # a constant: an in-place change would not be seen
+        self._q_max = limits
         self._finite = np.isfinite(limits)
         self._q_max_squared = limits[self._finite] ** 2
 

@@ -86,7 +86,7 @@ class ThesisObstaclePotential(Watched):
     name = "thesis_obstacles"
     variable: Literal["q", "qd"] = "q"
 
-    _watched = frozenset({"gain", "obstacles"})
+    _watched = frozenset({"gain"})  # the obstacles are fixed when it is made
 
     def __init__(self, obstacles: Sequence[Obstacle], gain: float) -> None:
         active = tuple(o for o in obstacles if o.active)

@@ -80,7 +80,7 @@ class TaskPriorityController(Watched):
             by the simulator's collision monitor).
     """
 
-    _watched = frozenset({"model", "tasks", "level", "solver", "scene", "state"})
+    _watched = frozenset({"tasks", "level", "solver", "scene", "state"})
 
     def __init__(
         self,
