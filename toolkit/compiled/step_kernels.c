@@ -258,25 +258,16 @@ static PyObject *thesis_contours(PyObject *self, PyObject *args) {
     double *val = D(value), *grad = D(gradient);
     for (npy_intp i = 0; i < count; i++) {
         for (npy_intp r = 0; r < R; r++) {
-            npy_intp col = (npy_intp)I64(rcols)[r];
-            double x = p[2 * i] - centers[2 * r], y = p[2 * i + 1] - centers[2 * r + 1];
-            double r00 = rr[4 * r], r01 = rr[4 * r + 1], r10 = rr[4 * r + 2], r11 = rr[4 * r + 3];
-            double hx = half[2 * r], hy = half[2 * r + 1];
-            double sx = (x * r00 + y * r10) * hx, sy = (x * r01 + y * r11) * hy;
-            double sx2 = sx * sx, sy2 = sy * sy, sx4 = sx2 * sx2, sy4 = sy2 * sy2;
-            val[i * obstacles + col] = sx4 * sx4 + sy4 * sy4;
-            double lx = 8.0 * sx4 * sx2 * sx * hx, ly = 8.0 * sy4 * sy2 * sy * hy;
-            grad[(i * obstacles + col) * 2] = r00 * lx + r01 * ly;
-            grad[(i * obstacles + col) * 2 + 1] = r10 * lx + r11 * ly;
+            npy_intp at = i * obstacles + (npy_intp)I64(rcols)[r];
+            rectangle_contour(p[2 * i] - centers[2 * r], p[2 * i + 1] - centers[2 * r + 1],
+                              rr[4 * r], rr[4 * r + 1], rr[4 * r + 2], rr[4 * r + 3],
+                              half[2 * r], half[2 * r + 1], &val[at], &grad[2 * at],
+                              &grad[2 * at + 1]);
         }
         for (npy_intp c = 0; c < C; c++) {
-            npy_intp col = (npy_intp)I64(ccols)[c];
-            double ox = p[2 * i] - circles[2 * c], oy = p[2 * i + 1] - circles[2 * c + 1];
-            double rho2 = (ox * ox + oy * oy) * inverse_r2[c], rho4 = rho2 * rho2;
-            val[i * obstacles + col] = rho4 * rho4;
-            double scale = 8.0 * rho4 * rho2 * inverse_r2[c];
-            grad[(i * obstacles + col) * 2] = scale * ox;
-            grad[(i * obstacles + col) * 2 + 1] = scale * oy;
+            npy_intp at = i * obstacles + (npy_intp)I64(ccols)[c];
+            circle_contour(p[2 * i] - circles[2 * c], p[2 * i + 1] - circles[2 * c + 1],
+                           inverse_r2[c], &val[at], &grad[2 * at], &grad[2 * at + 1]);
         }
     }
     release(points, rc, rot, ih, rcols, cc, ir2, ccols);

@@ -4,8 +4,8 @@
 //   ∂P_o/∂θ = −k_o Σ_i Σ_o (C_o − 1)⁻² ∇C_oᵀ J_{p_i}
 //
 // with the superquadric C_o = Σ s⁸, s = Rᵀ(p − c)/(L/2, H/2) of a rectangle and
-// C_o = (|p − c|²/r²)⁴ of a circle, the operations of thesis_contours and thesis_gradient
-// (step_kernels.c). p_i are the positions of the midpoint frames (what the reference reads),
+// C_o = (|p − c|²/r²)⁴ of a circle, by the functions the C kernels' thesis_contours uses
+// (shared/step_math.h). p_i are the positions of the midpoint frames (what the reference reads),
 // J_{p_i} has the columns v_j + w_j (−p₂, p₁) of the joints before the frame's joint.
 // No FMA (-ffp-contract=off).
 #pragma once
@@ -14,6 +14,7 @@
 
 #include <vector>
 
+#include "../shared/step_math.h"
 #include "planar_state.hpp"
 
 namespace fused {
@@ -26,23 +27,12 @@ struct Contour {
   double hx = 1.0, hy = 1.0;                        // 2/L, 2/H [1/m] (rectangle)
   double inverse_r2 = 1.0;                          // 1/r² [1/m²] (circle)
 
-  // C_o(p) and ∇C_o(p) [1/m] at the plane point (x, y).
+  // C_o(p) and ∇C_o(p) [1/m] at the plane point (x, y), by the kernels' functions.
   void evaluate(double px, double py, double *value, double *gx, double *gy) const {
-    const double x = px - cx, y = py - cy;
-    if (circle) {
-      const double rho2 = (x * x + y * y) * inverse_r2, rho4 = rho2 * rho2;
-      *value = rho4 * rho4;
-      const double scale = 8.0 * rho4 * rho2 * inverse_r2;
-      *gx = scale * x;
-      *gy = scale * y;
-      return;
-    }
-    const double sx = (x * r00 + y * r10) * hx, sy = (x * r01 + y * r11) * hy;
-    const double sx2 = sx * sx, sy2 = sy * sy, sx4 = sx2 * sx2, sy4 = sy2 * sy2;
-    *value = sx4 * sx4 + sy4 * sy4;
-    const double lx = 8.0 * sx4 * sx2 * sx * hx, ly = 8.0 * sy4 * sy2 * sy * hy;
-    *gx = r00 * lx + r01 * ly;
-    *gy = r10 * lx + r11 * ly;
+    if (circle)
+      circle_contour(px - cx, py - cy, inverse_r2, value, gx, gy);
+    else
+      rectangle_contour(px - cx, py - cy, r00, r01, r10, r11, hx, hy, value, gx, gy);
   }
 };
 

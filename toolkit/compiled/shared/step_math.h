@@ -9,7 +9,9 @@
  * - planar_manipulability and revolute_manipulability_gradient: Yoshikawa's w of the 2×n
  *   tip Jacobian and its O(n) gradient for revolute joints (eq. 5.16;
  *   toolkit/kinematics/manipulability.py, whose operations they repeat);
- * - joint_limit_gradient: ∂P_J/∂θ of eq. (5.13) (toolkit/potentials/joint_limits.py).
+ * - joint_limit_gradient_into: ∂P_J/∂θ of eq. (5.13) (toolkit/potentials/joint_limits.py);
+ * - rectangle_contour and circle_contour: the thesis's superquadric C_o and ∇C_o of eq. (5.15)
+ *   (toolkit/potentials/thesis_obstacle.py).
  *
  * Matrices are row-major; no FMA (both files are compiled with -ffp-contract=off).
  */
@@ -195,6 +197,31 @@ static inline int joint_limit_gradient_into(const double *q, const double *q_max
         }
     }
     return 1;
+}
+
+/* C_o = s_x⁸ + s_y⁸ with s = Rᵀ(p − c)/(L/2, H/2) of a rectangle, and ∇C_o = R (8 s⁷/(L/2, H/2))
+ * [1/m], at the offset (x, y) = p − c; R = [[r00, r01], [r10, r11]] (plane ← rectangle),
+ * (hx, hy) = (2/L, 2/H) [1/m]. */
+static inline void rectangle_contour(double x, double y, double r00, double r01, double r10,
+                                     double r11, double hx, double hy, double *value,
+                                     double *gx, double *gy) {
+    double sx = (x * r00 + y * r10) * hx, sy = (x * r01 + y * r11) * hy;
+    double sx2 = sx * sx, sy2 = sy * sy, sx4 = sx2 * sx2, sy4 = sy2 * sy2;
+    *value = sx4 * sx4 + sy4 * sy4;
+    double lx = 8.0 * sx4 * sx2 * sx * hx, ly = 8.0 * sy4 * sy2 * sy * hy;
+    *gx = r00 * lx + r01 * ly;
+    *gy = r10 * lx + r11 * ly;
+}
+
+/* C_o = ρ⁸, ρ² = |p − c|²/r², of a circle, and ∇C_o = 8 ρ⁶ (p − c)/r² [1/m], at the offset
+ * (x, y) = p − c; inverse_r2 = 1/r² [1/m²]. */
+static inline void circle_contour(double x, double y, double inverse_r2, double *value,
+                                  double *gx, double *gy) {
+    double rho2 = (x * x + y * y) * inverse_r2, rho4 = rho2 * rho2;
+    *value = rho4 * rho4;
+    double scale = 8.0 * rho4 * rho2 * inverse_r2;
+    *gx = scale * x;
+    *gy = scale * y;
 }
 
 #endif
