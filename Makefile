@@ -11,7 +11,7 @@ setup: $(STAMP)
 # --no-compile: pip does not byte-compile the 1.7 GB it installs (71 s -> 44 s on a fresh
 # venv here); Python compiles a module the first time it is imported, and keeps it (so the
 # first test run pays part of it back: `make test` on a fresh clone took as long).
-$(STAMP): pyproject.toml setup.py toolkit/compiled/step_kernels.c toolkit/compiled/fused_step.cpp $(wildcard toolkit/compiled/fused/*.hpp) toolkit/compiled/shared/step_math.h | compiler
+$(STAMP): pyproject.toml setup.py toolkit/compiled/fused_step.cpp $(wildcard toolkit/compiled/fused/*.hpp toolkit/compiled/fused/*.h) | compiler
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.7 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
@@ -46,15 +46,15 @@ define debian_packages
 	  $(3) || { echo "$(1) need $(2): installed, but $(4)" >&2; exit 1; }; }
 endef
 
-# A C and a C++ compiler and Python's headers for the compiled control step (the kernels,
-# toolkit/compiled/step_kernels.c, and the fused step, toolkit/compiled/fused_step.cpp, built
-# by pip through setup.py), installed only when missing. The headers are
+# A C++ compiler and Python's headers for the fused control step (toolkit/compiled/fused_step.cpp,
+# built by pip through setup.py; setuptools links with the C compiler driver, so gcc too),
+# installed only when missing. The headers are
 # looked for where $(PYTHON) (the interpreter of the virtual environment) expects them: an
 # interpreter not built by Debian (pyenv, conda, a python.org build) has its own, which
 # python3-dev does not provide.
 PYTHON_HEADERS = "$$($(PYTHON) -c 'import sysconfig; print(sysconfig.get_paths()["include"])')/Python.h"
 compiler:
-	$(call debian_packages,the compiled step (C kernels and the fused C++ step),gcc g++ python3-dev,command -v cc >/dev/null 2>&1 && command -v c++ >/dev/null 2>&1 && test -f $(PYTHON_HEADERS),cc$(comma) c++ or $(PYTHON_HEADERS) (the headers of $(PYTHON)) is still missing: install the headers of that interpreter or rebuild the environment with Debian's (make clean; make setup PYTHON=/usr/bin/python3))
+	$(call debian_packages,the fused C++ step,gcc g++ python3-dev,command -v cc >/dev/null 2>&1 && command -v c++ >/dev/null 2>&1 && test -f $(PYTHON_HEADERS),cc$(comma) c++ or $(PYTHON_HEADERS) (the headers of $(PYTHON)) is still missing: install the headers of that interpreter or rebuild the environment with Debian's (make clean; make setup PYTHON=/usr/bin/python3))
 
 # Debian's Chromium for the browser tests, installed only when missing.
 browser:
@@ -92,13 +92,13 @@ test:
 	echo "make test: $$(( elapsed / 60 )) min $$(( elapsed % 60 )) s$$(test $$status = 0 || echo ', failed')"; \
 	exit $$status
 
-# The release files into dist/: the sdist (the sources, setup.py and the compiled step's C and
-# C++ sources; pip builds it with a C++ compiler and Python's headers) and the wheel, built from
+# The release files into dist/: the sdist (the sources, setup.py and the fused step's C++
+# sources; pip builds it with a C++ compiler and Python's headers) and the wheel, built from
 # that sdist in an isolated environment (build-system.requires from the package index: numpy,
-# pin, cmeel-eigen) with both extensions, then checked by auditwheel. The C kernels link nothing
-# but the C library; the fused step links Pinocchio, coal and boost.python, which the pin wheel
-# installs and loads (import pinocchio comes first), so they are not grafted (--exclude) and
-# auditwheel reads them from the build's own pin (--ldpaths). The wheel gets the manylinux tag
+# pin, cmeel-eigen) with the extension, then checked by auditwheel. The fused step links
+# Pinocchio, coal and boost.python, which the pin wheel installs and loads (import pinocchio
+# comes first), so they are not grafted (--exclude) and auditwheel reads them from the
+# build's own pin (--ldpaths). The wheel gets the manylinux tag
 # of the oldest glibc and libstdc++ its symbols allow, and installs on any such Linux with this
 # CPython version and the pin it was built against (docs/installation.md).
 PIN_LIB = $(shell $(BIN)/python -c "import pinocchio, pathlib; print(pathlib.Path(pinocchio.__file__).parents[3])" 2>/dev/null)

@@ -1,22 +1,17 @@
-"""The compiled control step: a C extension of kernels and the fused C++ step on Pinocchio.
+"""The compiled control step: the fused C++ step on Pinocchio's and coal's own C++.
 
 Everything else about the package (its metadata, dependencies and data files) is in
 pyproject.toml; this file only adds what pyproject.toml cannot express, the include and
-library folders of the two extensions:
+library folders of the one extension, ``toolkit.compiled._fused_step`` (``fused_step.cpp``
+and the headers of ``toolkit/compiled/fused/``): the whole control step of the
+task-priority controller in one call, against numpy's headers, the headers and libraries of
+the pin wheel (its cmeel prefix: Pinocchio, boost, coal) and Eigen's from the cmeel-eigen
+wheel; all three are build requirements (pyproject.toml), so pip's isolated build has them,
+and a build without isolation needs them installed.
 
-- ``toolkit.compiled._step_kernels`` (``step_kernels.c``): the C kernels, against numpy's
-  headers;
-- both include ``toolkit/compiled/shared/step_math.h``, the arithmetic they share (the
-  two-level solve, the manipulability gradient, the joint-limit gradient);
-- ``toolkit.compiled._fused_step`` (``fused_step.cpp``): the whole control step of the
-  task-priority controller in one call, on Pinocchio's own C++, against the headers and
-  libraries of the pin wheel (its cmeel prefix: Pinocchio, boost, coal) and Eigen's from
-  the cmeel-eigen wheel; both are build requirements (pyproject.toml), so pip's isolated
-  build has them, and a build without isolation needs them installed.
-
-Both are optional: where one cannot be compiled (no compiler, no Python headers, no pin
+It is optional: where it cannot be compiled (no C++ compiler, no Python headers, no pin
 wheel with headers) setuptools says so and the install goes on without it; the package then
-runs the Python path, with one warning (toolkit/compiled/switch.py and fused.py).
+runs the Python implementation, with one warning (toolkit/compiled/fused.py).
 """
 
 import sys
@@ -24,10 +19,6 @@ from pathlib import Path
 
 import numpy
 from setuptools import Extension, setup
-
-#: The arithmetic both extensions include (written once, in C99 that C++ compiles too).
-SHARED = "toolkit/compiled/shared/step_math.h"
-
 
 def cmeel_prefix() -> Path | None:
     """The cmeel prefix that holds Pinocchio's and Eigen's headers, or None."""
@@ -56,10 +47,9 @@ def fused_step() -> list[Extension]:
         Extension(
             "toolkit.compiled._fused_step",
             sources=["toolkit/compiled/fused_step.cpp"],
-            depends=[
-                SHARED,
-                *sorted(str(p) for p in Path("toolkit/compiled/fused").glob("*.hpp")),
-            ],
+            depends=sorted(
+                str(p) for p in Path("toolkit/compiled/fused").iterdir() if p.suffix in {".h", ".hpp"}
+            ),
             include_dirs=[
                 numpy.get_include(),
                 str(include),
@@ -106,16 +96,4 @@ def fused_step() -> list[Extension]:
     ]
 
 
-setup(
-    ext_modules=[
-        Extension(
-            "toolkit.compiled._step_kernels",
-            sources=["toolkit/compiled/step_kernels.c"],
-            depends=[SHARED],
-            include_dirs=[numpy.get_include()],
-            extra_compile_args=["-O2", "-std=c99", "-fno-fast-math", "-ffp-contract=off"],
-            optional=True,
-        ),
-        *fused_step(),
-    ]
-)
+setup(ext_modules=fused_step())

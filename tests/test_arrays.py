@@ -9,13 +9,9 @@ argument on its own, a carrier: float64, big-endian float64, float32 (either ord
 (either order) or int32 where the values are whole, a list or a tuple; C order, Fortran
 order, negative strides, every other entry of a larger array, an unaligned buffer, a
 read-only array or a masked array with nothing masked. The result equals the float64,
-C-order result bit for bit, on the compiled path and on ``toolkit.compiled.reference_path()``,
-and no array the library hands back is in the other byte order. Values that are not real
-numbers (complex, strings, booleans, objects, a masked entry) are an ``InputError`` naming
-the argument.
-
-The C kernels themselves: an array in the other byte order is a TypeError naming the
-argument (never read); any other layout or numeric dtype numpy converts, to the same result.
+C-order result bit for bit, and no array the library hands back is in the other byte order.
+Values that are not real numbers (complex, strings, booleans, objects, a masked entry) are an
+``InputError`` naming the argument.
 """
 
 from __future__ import annotations
@@ -27,7 +23,6 @@ import math
 import sys
 import zlib
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,10 +34,8 @@ from hypothesis import strategies as st
 from matplotlib.figure import Figure
 
 import toolkit
-from toolkit import analysis, arrays, compiled, linalg
-from toolkit.collision.broad_phase import ObstacleGrid
+from toolkit import analysis, arrays, linalg
 from toolkit.collision.scene import CollisionScene
-from toolkit.compiled import _step_kernels as step_kernels
 from toolkit.errors import ConfigurationError, InputError, ToolkitError
 from toolkit.kinematics import Configuration
 from toolkit.obstacles import Circle, Polygon, Rectangle, circle, polygon, rectangle
@@ -80,7 +73,6 @@ QD4 = np.array([0.2, -0.1, 0.3, -0.4])
 Q3 = np.array([0.4, 0.8, -0.6])
 GEOMETRY4 = analysis.PlanarChainGeometry.from_model(ARM4)
 OBSTACLES = (circle([0.9, 0.9], 0.2, "disc"), rectangle([1.2, -0.3], [0.3, 0.4], 0.2, "box"))
-SCENE = CollisionScene(ARM4, OBSTACLES)
 PATH = straight_line([1.5, 0.5], [1.2, 0.9], 2.0)
 
 # --- carriers of the same values --------------------------------------------------------
@@ -1020,62 +1012,41 @@ def test_the_same_values_in_any_carrier_give_the_same_result(case: Case) -> None
             kind = data.draw(st.sampled_from(sorted(kinds)), label=f"{key} dtype")
             layout = data.draw(st.sampled_from(LAYOUTS), label=f"{key} layout")
             carried[key] = carry(native[key], kind, layout)
-        for path in ("compiled", "reference"):
-            if path == "compiled":
-                want, got = (
-                    outcome(lambda: case.call(**native)),
-                    outcome(lambda: case.call(**carried)),
-                )
-            else:
-                with compiled.reference_path():
-                    want = outcome(lambda: case.call(**native))
-                    got = outcome(lambda: case.call(**carried))
-            assert got[0] == want[0], f"{path} path: {got} where float64 C-order gives {want}"
-            if want[0] == "error":
-                assert got[1] is want[1], path
-            else:
-                assert_same(got[1], want[1])
+        want = outcome(lambda: case.call(**native))
+        got = outcome(lambda: case.call(**carried))
+        assert got[0] == want[0], f"{got} where float64 C-order gives {want}"
+        if want[0] == "error":
+            assert got[1] is want[1]
+        else:
+            assert_same(got[1], want[1])
 
     check()
 
 
 @pytest.mark.parametrize("case", CASES, ids=[case.name for case in CASES])
 def test_every_carrier_of_the_default_values_gives_the_same_result(case: Case) -> None:
-    """Every dtype and every layout, each on every argument at once, on both paths.
+    """Every dtype and every layout, each on every argument at once.
 
     The systematic half of the property (hypothesis draws its examples from a pool that
     depends on what the process has imported, so the carriers it picks vary with the tests
     run before it): every carrier is tried here, whatever ran before.
     """
-    for path in ("compiled", "reference"):
-        with compiled.reference_path() if path == "reference" else _nothing():
-            want = outcome(lambda: case.call(**case.defaults))
-            for kind in FLOAT_KINDS:
-                for layout in LAYOUTS:
-                    carried = {
-                        key: carry(
-                            value, kind if kind in INDEX_KINDS or not a.index else "int64", layout
-                        )
-                        for (key, value), a in zip(
-                            case.defaults.items(), case.arguments.values(), strict=True
-                        )
-                    }
-                    got = outcome(lambda: case.call(**carried))  # noqa: B023 (called here)
-                    where = f"{path} path, {kind}, {layout}"
-                    assert got[0] == want[0], f"{where}: {got} where float64 C order gives {want}"
-                    if want[0] == "error":
-                        assert got[1] is want[1], where
-                    else:
-                        assert_same(got[1], want[1])
-
-
-@contextmanager
-def _nothing() -> Iterator[None]:
-    yield
-
-
-def test_the_property_reaches_the_compiled_path() -> None:
-    assert compiled.kernels() is not None  # so the compiled half above is not the reference
+    want = outcome(lambda: case.call(**case.defaults))
+    for kind in FLOAT_KINDS:
+        for layout in LAYOUTS:
+            carried = {
+                key: carry(value, kind if kind in INDEX_KINDS or not a.index else "int64", layout)
+                for (key, value), a in zip(
+                    case.defaults.items(), case.arguments.values(), strict=True
+                )
+            }
+            got = outcome(lambda: case.call(**carried))  # noqa: B023 (called here)
+            where = f"{kind}, {layout}"
+            assert got[0] == want[0], f"{where}: {got} where float64 C order gives {want}"
+            if want[0] == "error":
+                assert got[1] is want[1], where
+            else:
+                assert_same(got[1], want[1])
 
 
 def test_a_big_endian_q_is_read_as_its_values() -> None:
@@ -1083,15 +1054,10 @@ def test_a_big_endian_q_is_read_as_its_values() -> None:
     q = np.array([0.1, 0.2, 0.3, 0.4])
     for big in (q.astype(">f8"), q.astype(">f8")[::-1][::-1], q.astype(">f4").astype(">f8")):
         same = np.array(big, dtype=np.float64)
-        for on_reference in (False, True):
-            if on_reference:
-                with compiled.reference_path():
-                    state, native = Configuration(ARM4, big, big), Configuration(ARM4, same, same)
-            else:
-                state, native = Configuration(ARM4, big, big), Configuration(ARM4, same, same)
-            assert state.q.dtype == np.float64 and state.q.dtype.isnative
-            assert state.q.tolist() == big.tolist() and state.qd.tolist() == big.tolist()
-            assert_same(_summary(state), _summary(native))
+        state, native = Configuration(ARM4, big, big), Configuration(ARM4, same, same)
+        assert state.q.dtype == np.float64 and state.q.dtype.isnative
+        assert state.q.tolist() == big.tolist() and state.qd.tolist() == big.tolist()
+        assert_same(_summary(state), _summary(native))
     # the same arm from the top-level names, as the issue has it
     state = toolkit.Configuration(toolkit.load_preset("arm4"), q=q.astype(">f8"))
     assert state.q.tolist() == [0.1, 0.2, 0.3, 0.4]
@@ -1199,183 +1165,3 @@ def test_the_helper_says_what_was_wrong() -> None:
         arrays.floats(np.array(["2020-01-01"], dtype="datetime64[D]"), "x", error=InputError)
     assert not arrays.is_normal(np.ones((2, 2), order="F"))
     assert not arrays.is_normal(np.ma.masked_array(np.ones(2)))
-
-
-# --- the kernels ----------------------------------------------------------------------
-
-
-def _kernel_calls() -> list[tuple[str, tuple[object, ...]]]:
-    """One valid call of every kernel, with the arguments a control step would give it."""
-    state = Configuration(ARM4, Q4, QD4, scene=SCENE)
-    v, w = state.planar_joint_motion
-    points = state.midpoint_positions
-    parents = state.midpoint_joints.astype(np.int64)
-    potential = ThesisObstaclePotential(OBSTACLES, 0.01)
-    values, gradients = potential._contours(state)
-    plane = ARM4.plane
-    segments, grid = _grid()
-    J6 = np.array(state.data.J).reshape(6, -1)
-    tip3 = np.array(state.data.oMf[ARM4.tip_frame_id].translation)
-    rng = np.random.default_rng(3)
-    pairs = 3
-    unit = rng.normal(size=(pairs, 2))
-    unit /= np.linalg.norm(unit, axis=1)[:, None]
-    return [
-        ("checked_copy", (Q4, 4, 1e6)),
-        ("planar_state", (J6, plane.basis, plane.normal, tip3)),
-        ("points_jacobians", (v, w, points, parents)),
-        (
-            "thesis_contours",
-            (
-                points,
-                potential._rectangle_centers,
-                potential._rotations,
-                potential._inverse_half,
-                potential._rectangles.astype(np.int64),
-                potential._circle_centers,
-                potential._inverse_r2,
-                potential._circles.astype(np.int64),
-                2,
-            ),
-        ),
-        ("thesis_gradient", (values, gradients, 0.01, v, w, points, parents)),
-        (
-            "distance_gradients",
-            (
-                rng.normal(size=(pairs, 3)),
-                rng.normal(size=(pairs, 3)),
-                J6,
-                np.array([0, 2, 1], dtype=np.int64),
-                np.array([1, 3, 0], dtype=np.int64),
-                np.tril(np.ones((4, 4), dtype=bool)),
-            ),
-        ),
-        ("pair_checks", (np.array([0.1, 0.2, 0.3]), np.eye(3), plane.normal, 1e3)),
-        (
-            "two_level_exact",
-            (state.tip_jacobian, np.array([0.1, -0.2]), QD4, 1e-10, -1.0, 0.0, 100.0),
-        ),
-        (
-            "clearance_curvatures",
-            (
-                unit,
-                rng.normal(size=(pairs, 2)),
-                rng.normal(size=(pairs, 2)),
-                rng.normal(size=(pairs, 2)),
-                rng.normal(size=(pairs, 2)),
-                rng.normal(size=(pairs, 2)),
-                rng.normal(size=(pairs, 2)),
-                rng.normal(size=pairs),
-                rng.normal(size=(pairs, 2)),
-                np.array([True, False, True]),
-                1e-7,
-            ),
-        ),
-        (
-            "tracking_acceleration",
-            (
-                np.array([1.0, 0.5]),
-                np.array([0.1, 0.0]),
-                np.array([0.0, 0.2]),
-                state.tip_position,
-                state.tip_jacobian,
-                state.qd,
-                state.tip_jdot_qdot,
-                50.0,
-                100.0,
-            ),
-        ),
-        ("revolute_manipulability", (state.tip_jacobian, v, w, state.tip_position)),
-        ("joint_limit_gradient", (Q4, np.array([2.0, 1.5, 1.0, 2.5]), 0.3)),
-        (
-            "obstacle_pairs",
-            (
-                *(ends := (segments[0], segments[1], np.full(3, 0.02))),
-                grid.origin,
-                grid.cell,
-                grid.shape,
-                grid.starts,
-                grid.items,
-                grid.boxes.lo,
-                grid.boxes.hi,
-                grid.centers,
-                grid.bounds,
-                0.5,
-            ),
-        ),
-        (
-            "self_pairs",
-            (
-                *ends,
-                0.5 * np.linalg.norm(segments[1] - segments[0], axis=1) + 0.02,
-                np.array([[0, 2]], dtype=np.int64),
-                0.5,
-            ),
-        ),
-    ]
-
-
-def _grid() -> tuple[tuple[np.ndarray, np.ndarray], ObstacleGrid]:
-    """Three links along x and three boxes about them, filed in the broad phase's grid."""
-    from toolkit.collision.broad_phase import Boxes
-
-    lo = np.array([[0.2, 0.2], [1.0, -0.5], [-0.6, 0.4]])
-    hi = lo + 0.3
-    a = np.array([[0.0, 0.0], [0.5, 0.0], [0.9, 0.0]])
-    b = np.array([[0.5, 0.0], [0.9, 0.0], [1.2, 0.0]])
-    centers = 0.5 * (lo + hi)
-    grid = ObstacleGrid(Boxes(lo, hi), centers, 0.5 * np.linalg.norm(hi - lo, axis=1), 0.5, 0.3)
-    return (a, b), grid
-
-
-KERNEL_CALLS = _kernel_calls()
-KERNEL_ARRAYS = [
-    (name, index)
-    for name, call in KERNEL_CALLS
-    for index, value in enumerate(call)
-    if isinstance(value, np.ndarray)
-]
-
-
-def test_every_kernel_is_called_here() -> None:
-    assert {name for name, _ in KERNEL_CALLS} == set(compiled.switch.KERNELS)
-
-
-@pytest.mark.parametrize(
-    ("name", "index"), KERNEL_ARRAYS, ids=[f"{n}-{i}" for n, i in KERNEL_ARRAYS]
-)
-def test_a_kernel_never_reads_an_array_in_the_other_byte_order(name: str, index: int) -> None:
-    kernel = getattr(step_kernels, name)
-    call = dict(KERNEL_CALLS)[name]
-    native = kernel(*call)
-    given = list(call)
-    value = call[index]
-    assert isinstance(value, np.ndarray)
-    given[index] = value.astype(value.dtype.newbyteorder(_OTHER))
-    if value.dtype.itemsize == 1:  # booleans: one byte has no byte order
-        assert_same(kernel(*given), native)
-    elif name == "checked_copy":
-        assert kernel(*given) is None  # the caller converts it (toolkit.arrays)
-    else:
-        with pytest.raises(TypeError, match="not in native byte order"):
-            kernel(*given)
-    # every other layout of the same values: numpy's conversion, the same result
-    for layout in LAYOUTS[1:-1]:
-        given[index] = carry(value, "float64" if value.dtype.kind == "f" else "int64", layout)
-        if value.dtype == bool:
-            given[index] = np.asfortranarray(value) if layout == "Fortran order" else value.copy()
-        result = kernel(*given)
-        if name == "checked_copy" and layout == "unaligned":
-            assert result is None  # not read in place
-            continue
-        assert_same(result, native)
-
-
-def test_checked_copy_takes_only_a_plain_native_aligned_float64_vector() -> None:
-    q = np.array([0.1, 0.2, 0.3, 0.4])
-    assert step_kernels.checked_copy(q, 4, 1e6).tolist() == q.tolist()
-    assert step_kernels.checked_copy(q[::-1], 4, 1e6).tolist() == q[::-1].tolist()
-    assert step_kernels.checked_copy(q.astype(">f8"), 4, 1e6) is None
-    assert step_kernels.checked_copy(np.ma.masked_array(q, mask=[0, 1, 0, 0]), 4, 1e6) is None
-    assert step_kernels.checked_copy(q.astype(np.float32), 4, 1e6) is None
-    assert step_kernels.checked_copy(q.tolist(), 4, 1e6) is None

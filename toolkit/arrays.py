@@ -2,9 +2,9 @@
 
 Every public function and class of the package that takes an array of numbers converts it
 here, once, where it comes in (:func:`floats`, :func:`vector`, :func:`matrix`), so that
-everything below — numpy, Pinocchio, coal, the QP libraries and the compiled kernels of
-:mod:`toolkit.compiled`, which read buffers in place — sees the same array whatever the
-caller gave:
+everything below — numpy, Pinocchio, coal, the QP libraries and the fused control step of
+:mod:`toolkit.compiled.fused`, which read buffers in place — sees the same array whatever
+the caller gave:
 
 - **dtype float64.** Floats of any width and integers are converted (exactly, for the
   values they can hold); booleans, complex numbers, strings, objects, datetimes and

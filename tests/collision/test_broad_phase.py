@@ -1,8 +1,8 @@
 """The broad phase: the pairs it keeps are exactly those all-pairs finds within the distance.
 
 On random worlds with many walls and long chains (links against walls, links against each
-other), on both paths (the compiled kernels and the numpy reference), deterministically; and
-``bench --hyper`` reports each row's kernel and the pairs evaluated.
+other), deterministically; and ``bench --hyper`` reports each row's kernel (the time inside
+Pinocchio and coal) and the pairs evaluated.
 """
 
 from __future__ import annotations
@@ -10,9 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
-from toolkit import compiled
 from toolkit.bench.hyper import HyperRecord, bench_hyper, format_hyper, targets
 from toolkit.collision import CollisionScene
 from toolkit.collision.broad_phase import (
@@ -22,7 +20,6 @@ from toolkit.collision.broad_phase import (
     point_segment_distances,
     self_pair_rows,
 )
-from toolkit.compiled import _step_kernels as step_kernels  # type: ignore[attr-defined]
 from toolkit.description.arm_spec import planar_arm
 from toolkit.description.urdf_writer import arm_urdf_string
 from toolkit.kinematics.configuration import Configuration
@@ -63,8 +60,7 @@ def _worlds() -> list[tuple[object, list[Obstacle], float]]:
     ]
 
 
-@pytest.mark.parametrize("path", ["compiled", "reference"])
-def test_the_broad_phase_keeps_exactly_the_pairs_within_the_distance(path: str) -> None:
+def test_the_broad_phase_keeps_exactly_the_pairs_within_the_distance() -> None:
     """near(d₀) with a cutoff ≥ d₀ gives the rows, distances and gradients of every pair."""
     rng = np.random.default_rng(5)
     compared = self_compared = 0
@@ -76,11 +72,7 @@ def test_the_broad_phase_keeps_exactly_the_pairs_within_the_distance(path: str) 
             q = rng.normal(0.0, 0.6, model.dof)  # type: ignore[attr-defined]
             a = Configuration(model, q, scene=exact)  # type: ignore[arg-type]
             b = Configuration(model, q, scene=broad)  # type: ignore[arg-type]
-            if path == "compiled":
-                full, near = exact.compute(a.data, q), broad.near(b.data, within)
-            else:
-                with compiled.reference_path():
-                    full, near = exact.compute(a.data, q), broad.near(b.data, within)
+            full, near = exact.compute(a.data, q), broad.near(b.data, within)
             flat = full.distance.reshape(-1)
             np.testing.assert_array_equal(near.rows, np.flatnonzero(flat < within))
             np.testing.assert_allclose(near.row_distance, flat[near.rows], atol=1e-12)
@@ -131,15 +123,11 @@ def test_the_grid_returns_what_all_pairs_returns() -> None:
         expected = np.argwhere((gaps <= reach) & (circle_bound <= reach))
         found = grid.pairs(a, b, radii)
         np.testing.assert_array_equal(np.column_stack(found), expected)
-        kernel = step_kernels.obstacle_pairs(
-            a, b, radii, grid.origin, grid.cell, grid.shape, grid.starts, grid.items,
-            grid.boxes.lo, grid.boxes.hi, grid.centers, grid.bounds, reach,
-        )  # fmt: skip
-        np.testing.assert_array_equal(np.column_stack(kernel), expected)
         assert expected.shape[0] > 0 or trial == 5
 
 
-def test_the_self_pairs_kernel_equals_its_reference() -> None:
+def test_the_self_pairs_are_those_both_bounds_keep() -> None:
+    """Both lower bounds of every self pair, tested pair by pair, against the rows kept."""
     rng = np.random.default_rng(12)
     for _ in range(5):
         links = int(rng.integers(10, 101))
@@ -149,10 +137,18 @@ def test_the_self_pairs_kernel_equals_its_reference() -> None:
         bounds = 0.5 * np.linalg.norm(b - a, axis=1) + radii
         pairs = np.array([(i, j) for i in range(links) for j in range(i + 2, links)])
         reach = float(rng.uniform(0.01, 0.2))
-        expected = self_pair_rows(a, b, radii, bounds, pairs, reach)
-        kernel = step_kernels.self_pairs(a, b, radii, bounds, pairs, reach)
-        np.testing.assert_array_equal(kernel, expected)
-        assert expected.size
+        boxes = Boxes(np.minimum(a, b) - radii[:, None], np.maximum(a, b) + radii[:, None])
+        gaps = all_box_gaps(boxes, boxes)
+        centers = 0.5 * (a + b)
+        expected = [
+            k
+            for k, (i, j) in enumerate(pairs.tolist())
+            if gaps[i, j] <= reach
+            and np.linalg.norm(centers[j] - centers[i]) - bounds[i] - bounds[j] <= reach
+        ]
+        rows = self_pair_rows(a, b, radii, bounds, pairs, reach)
+        np.testing.assert_array_equal(rows, expected)
+        assert rows.size and rows.size < len(pairs)
 
 
 def test_the_broad_phase_is_deterministic() -> None:
@@ -167,18 +163,6 @@ def test_the_broad_phase_is_deterministic() -> None:
     assert answers[0] == answers[1]
 
 
-def test_kernels_refuse_indices_out_of_range() -> None:
-    a = np.zeros((2, 2))
-    with pytest.raises(ValueError, match="out of range"):
-        step_kernels.self_pairs(a, a, np.ones(2), np.ones(2), np.array([[0, 5]]), 0.1)
-    with pytest.raises(ValueError, match="not an obstacle index"):
-        step_kernels.obstacle_pairs(
-            a, a, np.ones(2), np.zeros(2), 1.0, np.array([1, 1]), np.array([0, 1]),
-            np.array([3]), np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)),
-            np.zeros(1), 0.1,
-        )  # fmt: skip
-
-
 def test_bench_hyper_reports_the_kernel_and_the_pairs() -> None:
     records = bench_hyper(3, sizes=(10,))
     assert {(r.level, r.solver) for r in records} == {
@@ -187,12 +171,10 @@ def test_bench_hyper_reports_the_kernel_and_the_pairs() -> None:
         ("velocity", "hqp"),
     }
     for record in records:
-        # the kernel is what solve's Pinocchio and coal calls cost from Python: a part of the
-        # HQP's step, but not of the priority solver's fused step (its C++ calls cost less,
-        # on the pairs its exact skip leaves), which may take less than it
+        # the kernel is what solve's Pinocchio and coal calls cost from Python; the step is
+        # the fused one (its C++ calls cost less, on the pairs its exact skip leaves), which
+        # may take less than it
         assert 0.0 < record.kernel_us and 0.0 < record.step_us
-        if record.solver == "hqp":
-            assert record.kernel_us < record.step_us
         assert record.obstacle_pairs > 0 and record.self_pairs > 0
     text = format_hyper(records)
     assert "kernel [µs]" in text and "target evaluation / kernel" in text

@@ -11,7 +11,6 @@ views return match central differences; a closed form that is not finite names i
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import itertools
 
@@ -23,7 +22,6 @@ import toolkit
 import toolkit.collision.scene as scene_module
 from tests.finite_differences import assert_jacobian
 from tests.random_arms import random_planar_urdf
-from toolkit import compiled
 from toolkit.collision.scene import CollisionScene, DistanceError
 from toolkit.errors import ConfigurationError, InputError
 from toolkit.obstacles.shapes import Obstacle, circle, rectangle
@@ -232,7 +230,7 @@ def test_the_gradients_of_every_view_match_finite_differences(seed: int) -> None
 
 def test_a_closed_form_that_is_not_finite_names_the_pair(monkeypatch: pytest.MonkeyPatch) -> None:
     """Where coal fails (a disc centred on link one, two crossing links) and even the closed
-    form is not finite, the error names the obstacle pair or the self pair, on both paths."""
+    form is not finite, the error names the obstacle pair or the self pair."""
     for name in ("capsule_distance", "capsule_pair_distance"):
         closed_form = getattr(scene_module, name)
 
@@ -245,9 +243,7 @@ def test_a_closed_form_that_is_not_finite_names_the_pair(monkeypatch: pytest.Mon
     straight, folded = np.radians([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 2.9, 2.9, 0.0])
     obstacle = r"^link 'link1' and obstacle 'C': the distance is not finite \(d = nan m\)$"
     own = r"^links 'link1' and 'link3': the distance is not finite \(d = nan m\)$"
-    for reference in (False, True):
-        with compiled.reference_path() if reference else contextlib.nullcontext():
-            with pytest.raises(DistanceError, match=obstacle):
-                scene.compute(_data(arm4, straight), straight)
-            with pytest.raises(DistanceError, match=own):
-                scene.self_compute(_data(arm4, folded))
+    with pytest.raises(DistanceError, match=obstacle):
+        scene.compute(_data(arm4, straight), straight)
+    with pytest.raises(DistanceError, match=own):
+        scene.self_compute(_data(arm4, folded))

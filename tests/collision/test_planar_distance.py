@@ -6,8 +6,8 @@ EPA gives up on some deep penetrations. The scene then finds the pair in closed 
 plane (:mod:`toolkit.collision.planar_distance`). Here: the signed distance at many depths,
 on the axis and off it, against an independent planar computation; witness points and
 normal consistent (p₂ − p₁ = d n, p₁ on the capsule, p₂ on the obstacle); ∂d/∂q against
-finite differences (one-sided ones at the kink on the axis); the compiled and the numpy path
-alike; ``inspect`` and ``run`` complete with a negative distance.
+finite differences (one-sided ones at the kink on the axis); ``inspect`` and ``run``
+complete with a negative distance.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ import pytest
 
 import toolkit
 from tests.finite_differences import assert_jacobian, numerical_jacobian
-from toolkit import compiled
 from toolkit.cli.main import main
 from toolkit.collision import CollisionScene
 from toolkit.collision.planar_distance import capsule_distance
@@ -116,17 +115,12 @@ def test_a_circle_centred_on_link_one_at_many_depths(
     center = np.array([along, offset])
     for radius in (1e-3, 0.05, 0.1, 0.3, 1.0, 2.0):
         scene = CollisionScene(arm4, [circle(center, radius, name="C", active=False)])
-        for path in (None, compiled.reference_path):
-            if path is None:
-                record = _state(arm4, scene, Q0).distances
-            else:
-                with path():
-                    record = _state(arm4, scene, Q0).distances
-            expected = [_disc_distance(joints[i], joints[i + 1], center, radius) for i in range(4)]
-            np.testing.assert_allclose(record.distance[:, 0], expected, atol=1e-9)
-            if radius + RADIUS > abs(offset):
-                assert record.distance[0, 0] < 0.0  # link 1 overlaps the disc
-            _check_witnesses(record, center, radius)
+        record = _state(arm4, scene, Q0).distances
+        expected = [_disc_distance(joints[i], joints[i + 1], center, radius) for i in range(4)]
+        np.testing.assert_allclose(record.distance[:, 0], expected, atol=1e-9)
+        if radius + RADIUS > abs(offset):
+            assert record.distance[0, 0] < 0.0  # link 1 overlaps the disc
+        _check_witnesses(record, center, radius)
 
 
 def test_on_the_axis_the_normal_is_in_the_plane_and_across_the_link(
@@ -257,43 +251,31 @@ def test_an_out_of_plane_answer_from_coal_is_replaced_by_the_planar_one(
     for request in scene.geometry_data.distanceRequests:
         request.enable_signed_distance = True
         request.epa_tolerance = 1e-12
-    for path in (None, compiled.reference_path):
-        if path is None:
-            record = _state(model, scene, np.zeros(3)).distances
-        else:
-            with path():
-                record = _state(model, scene, np.zeros(3)).distances
-        np.testing.assert_allclose(record.distance, honest.distance, atol=1e-9)
-        # (coal's EPA on the cylinder answers the other pairs in the plane, to its tolerance)
-        np.testing.assert_allclose(record.normals, honest.normals, atol=1e-4)
-        assert np.all(np.isfinite(record.gradient))
-        assert np.all(record.distance < 0.0)
+    record = _state(model, scene, np.zeros(3)).distances
+    np.testing.assert_allclose(record.distance, honest.distance, atol=1e-9)
+    # (coal's EPA on the cylinder answers the other pairs in the plane, to its tolerance)
+    np.testing.assert_allclose(record.normals, honest.normals, atol=1e-4)
+    assert np.all(np.isfinite(record.gradient))
+    assert np.all(record.distance < 0.0)
 
 
 def test_near_and_signed_distances_hand_over_as_compute_does(arm4: toolkit.PlanarModel) -> None:
-    """The compiled pair checks flag the crossing capsules; near() and signed_distances()
-    then read every pair as compute() does, on both paths."""
+    """The pair checks flag the crossing capsules; near() and signed_distances() then read
+    every pair as compute() does."""
     scene = CollisionScene(arm4, [circle((0.25, 0.0), 0.1, name="C")])
     q = Q0
-    for path in (None, compiled.reference_path):
-        state = _state(arm4, scene, q)
-        if path is None:
-            full = scene.compute(state.data, q)
-            near = scene.near(state.data, 0.2)
-            only = scene.signed_distances(state.data)
-        else:
-            with path():
-                full = scene.compute(state.data, q)
-                near = scene.near(state.data, 0.2)
-                only = scene.signed_distances(state.data)
-        flat = full.distance.reshape(-1)
-        assert full.distance[0, 0] == pytest.approx(-0.12, abs=1e-12)
-        np.testing.assert_allclose(near.distance, full.distance, atol=1e-12)
-        np.testing.assert_allclose(only, full.distance, atol=1e-12)
-        np.testing.assert_array_equal(near.rows, np.flatnonzero(flat < 0.2))
-        np.testing.assert_allclose(
-            near.gradient, full.gradient.reshape(flat.size, -1)[near.rows], atol=1e-12
-        )
+    state = _state(arm4, scene, q)
+    full = scene.compute(state.data, q)
+    near = scene.near(state.data, 0.2)
+    only = scene.signed_distances(state.data)
+    flat = full.distance.reshape(-1)
+    assert full.distance[0, 0] == pytest.approx(-0.12, abs=1e-12)
+    np.testing.assert_allclose(near.distance, full.distance, atol=1e-12)
+    np.testing.assert_allclose(only, full.distance, atol=1e-12)
+    np.testing.assert_array_equal(near.rows, np.flatnonzero(flat < 0.2))
+    np.testing.assert_allclose(
+        near.gradient, full.gradient.reshape(flat.size, -1)[near.rows], atol=1e-12
+    )
 
 
 def test_a_far_obstacle_is_a_distance_not_a_failure(arm4: toolkit.PlanarModel) -> None:
@@ -404,7 +386,7 @@ def test_the_closed_form_gradient_of_a_sphere_and_a_point_segment() -> None:
 @pytest.mark.parametrize("seed", range(4))
 def test_tilted_and_lifted_arms_through_a_disc_centre(seed: int) -> None:
     """Random planar arms in any plane (links offset along its normal too): a disc centred
-    on a link's axis gives d = −R − r for that link, a finite gradient, on both paths."""
+    on a link's axis gives d = −R − r for that link, and a finite gradient."""
     from tests.random_arms import random_planar_urdf
 
     rng = np.random.default_rng(900 + seed)
@@ -421,12 +403,7 @@ def test_tilted_and_lifted_arms_through_a_disc_centre(seed: int) -> None:
         center = 0.5 * (ends[0] + ends[1])  # exactly on the axis
         radius = 0.05
         scene = CollisionScene(model, [circle(center, radius, name="C")])
-        for path in (None, compiled.reference_path):
-            if path is None:
-                record = toolkit.Configuration(model, q, scene=scene).distances
-            else:
-                with path():
-                    record = toolkit.Configuration(model, q, scene=scene).distances
-            assert record.distance[link, 0] == pytest.approx(-radius - capsule.radius, abs=1e-9)
-            assert np.all(np.isfinite(record.gradient))
-            _check_witnesses(record, center, radius)
+        record = toolkit.Configuration(model, q, scene=scene).distances
+        assert record.distance[link, 0] == pytest.approx(-radius - capsule.radius, abs=1e-9)
+        assert np.all(np.isfinite(record.gradient))
+        _check_witnesses(record, center, radius)

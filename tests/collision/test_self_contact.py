@@ -17,7 +17,6 @@ import pytest
 import toolkit
 from tests.finite_differences import assert_jacobian
 from tests.random_arms import random_planar_urdf
-from toolkit import compiled
 from toolkit.collision import CollisionScene
 from toolkit.collision.planar_distance import capsule_pair_distance
 from toolkit.description.arm_spec import planar_arm
@@ -260,8 +259,7 @@ def test_capsule_pairs_in_closed_form_match_an_independent_form() -> None:
     assert crossing >= 30
 
 
-@pytest.mark.parametrize("path", ["compiled", "reference"])
-def test_scene_self_distances_match_the_independent_form(path: str) -> None:
+def test_scene_self_distances_match_the_independent_form() -> None:
     """coal's answers (or the closed form where coal fails) on random states of arm7 and
     of a 12-link chain, crossing links included."""
     rng = np.random.default_rng(7)
@@ -272,11 +270,7 @@ def test_scene_self_distances_match_the_independent_form(path: str) -> None:
         for _ in range(25):
             q = model.random_configuration(rng, span=np.pi)
             state = Configuration(model, q, scene=scene)
-            if path == "compiled":
-                record = scene.self_compute(state.data)
-            else:
-                with compiled.reference_path():
-                    record = scene.self_compute(state.data)
+            record = scene.self_compute(state.data)
             points = state.joint_positions
             for k, (i, j) in enumerate(record.pairs):
                 expected = reference_distance(
@@ -328,8 +322,7 @@ def _arms() -> list[toolkit.PlanarModel]:
     ]
 
 
-@pytest.mark.parametrize("path", ["compiled", "reference"])
-def test_self_gradients_match_finite_differences(path: str) -> None:
+def test_self_gradients_match_finite_differences() -> None:
     """∂d/∂q = nᵀ(J_{p_j} − J_{p_i}) on random states of the thesis's 7-link arm, a chain
     and third-party-like arms (tilted planes, a prismatic joint, fixed links, offsets)."""
     rng = np.random.default_rng(3)
@@ -344,13 +337,8 @@ def test_self_gradients_match_finite_differences(path: str) -> None:
                 moved = Configuration(scene.model, x, scene=scene)
                 return scene.self_signed_distances(moved.data, every=True)
 
-            if path == "compiled":
-                record = scene.self_compute(state.data)
-                assert_jacobian(distances, record.gradient, q, tolerance=1e-5)
-            else:
-                with compiled.reference_path():
-                    record = scene.self_compute(state.data)
-                    assert_jacobian(distances, record.gradient, q, tolerance=1e-5)
+            record = scene.self_compute(state.data)
+            assert_jacobian(distances, record.gradient, q, tolerance=1e-5)
             checked += len(record.pairs)
     assert checked >= 100
 
@@ -362,31 +350,22 @@ def test_the_clearance_potential_over_self_pairs_matches_finite_differences() ->
     potential = ClearancePotential(1e-4, 0.3)
     rng = np.random.default_rng(8)
     acting = 0
-    for path in ("compiled", "reference"):
-        tried = 0
-        while tried < 4:
-            q = model.random_configuration(rng, span=2.0)
-            state = Configuration(model, q, scene=scene)
-            if potential.violations(state):
-                continue
-            d = scene.self_signed_distances(state.data, every=True)
-            if not np.any(d < np.minimum(0.3, scene.self_rest_distances)):
-                continue
-            tried += 1
-            acting += 1
+    while acting < 8:
+        q = model.random_configuration(rng, span=2.0)
+        state = Configuration(model, q, scene=scene)
+        if potential.violations(state):
+            continue
+        d = scene.self_signed_distances(state.data, every=True)
+        if not np.any(d < np.minimum(0.3, scene.self_rest_distances)):
+            continue
+        acting += 1
 
-            def value(x: np.ndarray) -> float:
-                return potential.value(Configuration(model, x, scene=scene))
+        def value(x: np.ndarray) -> float:
+            return potential.value(Configuration(model, x, scene=scene))
 
-            if path == "compiled":
-                gradient = potential.gradient(state)
-                assert_jacobian(value, gradient, q, tolerance=1e-5)
-            else:
-                with compiled.reference_path():
-                    gradient = potential.gradient(state)
-                    assert_jacobian(value, gradient, q, tolerance=1e-5)
-            assert np.any(gradient != 0.0)
-    assert acting == 8
+        gradient = potential.gradient(state)
+        assert_jacobian(value, gradient, q, tolerance=1e-5)
+        assert np.any(gradient != 0.0)
 
 
 def test_the_potential_ignores_links_at_their_distance_on_the_straight_chain() -> None:

@@ -1,12 +1,12 @@
-"""Yoshikawa's w of the planar tip Jacobian has one implementation, the same bits on every path.
+"""Yoshikawa's w of the planar tip Jacobian has one implementation, the same bits everywhere.
 
 :func:`toolkit.kinematics.manipulability.planar_manipulability` is w for
-:attr:`Configuration.manipulability` (numpy and compiled paths), the batch, the measures and
-the potential p = −w. From the same Jacobian every path gives the same float (==); each
-agrees with w computed in exact rational arithmetic to 4ε relative, from σ₂/σ₁ = 10⁻² down
-to 10⁻¹² and at exact singularities. The paths' Jacobians themselves differ by rounding
-(Pinocchio's frame Jacobian, the compiled planar state, the batch's complex-number
-kinematics); their w then differ by at most what that moves w, √2 σ₁ ‖ΔJ‖_F.
+:attr:`Configuration.manipulability`, the batch, the measures and the potential p = −w.
+From the same Jacobian every entry point gives the same float (==); each agrees with w
+computed in exact rational arithmetic to 4ε relative, from σ₂/σ₁ = 10⁻² down to 10⁻¹² and at
+exact singularities. The Jacobians themselves differ by rounding (Pinocchio's frame
+Jacobian, the batch's complex-number kinematics); their w then differ by at most what that
+moves w, √2 σ₁ ‖ΔJ‖_F.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import pytest
 
 import toolkit
 from tests.random_arms import random_planar_urdf
-from toolkit import analysis, compiled
+from toolkit import analysis
 from toolkit.kinematics.manipulability import planar_manipulability, tip_manipulability
 from toolkit.model import load
 from toolkit.potentials import ManipulabilityPotential
@@ -127,46 +127,26 @@ def _all_paths_w(state: toolkit.Configuration) -> list[float]:
 
 
 @pytest.mark.parametrize(("name", "model"), ARMS, ids=[name for name, _ in ARMS])
-def test_every_path_gives_the_same_bits_from_the_same_jacobian(
+def test_every_entry_point_gives_the_same_bits_from_the_same_jacobian(
     name: str, model: toolkit.PlanarModel
 ) -> None:
-    kernels = compiled.kernels()
-    assert kernels is not None, "the extension is built for the tests"
     geometry = analysis.PlanarChainGeometry.from_model(model)
     for q in _states(model, seed=len(name)):
-        compiled_state = toolkit.Configuration(model, q)
-        with compiled.reference_path():
-            reference_state = toolkit.Configuration(model, q)
-            reference = _all_paths_w(reference_state)
+        state = toolkit.Configuration(model, q)
         batch = analysis.batch_kinematics(geometry, q)
         Jb = batch.jacobian[0]
-        v, w_normal = compiled_state.planar_joint_motion
-        tip = compiled_state.tip_position
         for path, values, J in (
-            ("compiled", _all_paths_w(compiled_state), compiled_state.tip_jacobian),
-            ("reference", reference, reference_state.tip_jacobian),
-            (
-                "batch",
-                [
-                    float(batch.manipulability[0]),
-                    tip_manipulability(Jb),
-                    kernels.revolute_manipulability(Jb, v, w_normal, tip)[1],
-                ],
-                Jb,
-            ),
+            ("state", _all_paths_w(state), state.tip_jacobian),
+            ("batch", [float(batch.manipulability[0]), tip_manipulability(Jb)], Jb),
         ):
             assert all(value == values[0] for value in values), (path, q.tolist(), values)
-            assert kernels.revolute_manipulability(J, v, w_normal, tip)[1] == values[0]
             _assert_accurate(values[0], J)
-        # Between paths: the Jacobians differ by rounding, w by what that moves it.
-        wr = reference[0]
-        sigma_1 = float(np.linalg.svd(reference_state.tip_jacobian, compute_uv=False)[0])
-        for other, J in (
-            (compiled_state.manipulability, compiled_state.tip_jacobian),
-            (float(batch.manipulability[0]), Jb),
-        ):
-            moved = float(np.linalg.norm(J - reference_state.tip_jacobian))
-            assert abs(other - wr) <= np.sqrt(2) * sigma_1 * moved + moved**2 + 8 * EPS * wr
+        # Between the two: the Jacobians differ by rounding, w by what that moves it.
+        ws = state.manipulability
+        sigma_1 = float(np.linalg.svd(state.tip_jacobian, compute_uv=False)[0])
+        moved = float(np.linalg.norm(Jb - state.tip_jacobian))
+        other = float(batch.manipulability[0])
+        assert abs(other - ws) <= np.sqrt(2) * sigma_1 * moved + moved**2 + 8 * EPS * ws
 
 
 def test_the_near_singular_states_span_the_ratios() -> None:
@@ -208,37 +188,28 @@ def test_exactly_parallel_rows_and_short_chains_give_zero() -> None:
 
 
 def test_the_gradient_switch_leaves_w_alone() -> None:
-    """Below σ₂/σ₁ ≈ 10⁻⁶ ∂w/∂q comes from the SVD (the kernel reports not found), while w is
-    the kernel's, equal to the numpy path's from the same J₁."""
+    """Below σ₂/σ₁ ≈ 10⁻⁶ ∂w/∂q comes from the SVD instead of the Gram matrix, while w is
+    :func:`tip_manipulability` of J₁ on both sides of the switch."""
     model = toolkit.load_preset("arm3s")
-    kernels = compiled.kernels()
-    assert kernels is not None
     for fold, gram in ((1e-2, True), (1e-8, False)):
         state = toolkit.Configuration(model, np.array([0.4, np.pi - fold, 0.0]))
-        v, w_normal = state.planar_joint_motion
-        found, value, _ = kernels.revolute_manipulability(
-            state.tip_jacobian, v, w_normal, state.tip_position
-        )
-        assert found is gram and (state._tip_gram is not None) is gram
-        assert value == state.manipulability == tip_manipulability(state.tip_jacobian)
+        assert (state._tip_gram is not None) is gram
+        value = state.manipulability
+        assert value == tip_manipulability(state.tip_jacobian)
         _assert_accurate(value, state.tip_jacobian)
 
 
 @pytest.mark.parametrize("n", [2, 5, 8, 24])
 def test_a_large_batch_gives_the_bits_of_one_jacobian_at_a_time(n: int) -> None:
     """Large batches of many columns take the pairs one row at a time: the same bits as one
-    Jacobian at a time, and as the compiled kernel's w, near singularities too."""
+    Jacobian at a time, near singularities too."""
     rng = np.random.default_rng(n)
     J = rng.normal(size=(200, 2, n))
     J[::2, 1] = 0.5 * J[::2, 0] + 1e-9 * rng.normal(size=(100, n))  # σ₂/σ₁ ~ 1e-9
     J[1::4, 1] = 2.0 * J[1::4, 0]  # exactly parallel rows
     batch = planar_manipulability(J)
-    kernels = compiled.kernels()
-    assert kernels is not None
-    zeros, tip = np.zeros(n), np.zeros(2)
     for k in range(J.shape[0]):
         assert batch[k] == tip_manipulability(J[k])
-        assert batch[k] == kernels.revolute_manipulability(J[k], J[k], zeros, tip)[1]
     for k in range(0, J.shape[0], 10):
         _assert_accurate(float(batch[k]), J[k])
     assert planar_manipulability(J.reshape(20, 10, 2, n)).reshape(-1).tolist() == batch.tolist()

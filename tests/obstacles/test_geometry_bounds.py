@@ -7,7 +7,7 @@ scales: each at 1e-200, 1e-40, 1e300, ±inf and NaN, through a scenario (one
 constructors (one :class:`InputError`) and on the command line (one line, exit 2). Lengths
 lie in [1e-6, 1e6] m; a coordinate may be as small as it likes (1e-200 m is a point at the
 origin) but not beyond ±1e6 m; an angle within ±100 turns. At the bounds the thesis
-potential's contour and gradient stay finite, on the compiled and the numpy path.
+potential's contour and gradient stay finite.
 """
 
 from __future__ import annotations
@@ -24,7 +24,6 @@ import numpy as np
 import pytest
 
 import toolkit
-from toolkit import compiled
 from toolkit.cli.main import main
 from toolkit.collision import CollisionScene, link_capsules
 from toolkit.errors import InputError
@@ -411,7 +410,7 @@ def _potential_parts(potential: ThesisObstaclePotential, state: Any) -> tuple[An
 
 def test_the_thesis_potential_is_finite_at_the_bounds() -> None:
     """Obstacles of the least size at the farthest coordinates, and of the largest size: the
-    contour C_o, P_o and ∂P_o/∂θ are finite on both paths (1e-40 overflowed to a NaN)."""
+    contour C_o, P_o and ∂P_o/∂θ are finite (1e-40 overflowed to a NaN)."""
     model = toolkit.load_preset("arm4")
     far, least = shapes.MAX_COORDINATE, shapes.MIN_SIZE
     obstacles = [
@@ -422,20 +421,16 @@ def test_the_thesis_potential_is_finite_at_the_bounds() -> None:
     ]
     potential = ThesisObstaclePotential(obstacles, gain=50.0)
     q = np.radians([10.0, 25.0, 50.0, -55.0])
-    state = toolkit.Configuration(model, q)
-    fast = _potential_parts(potential, state)
-    with compiled.reference_path():
-        reference = _potential_parts(potential, toolkit.Configuration(model, q))
-    for a, b in zip(fast, reference, strict=True):
-        assert np.all(np.isfinite(a)) and np.all(np.isfinite(b))
-        np.testing.assert_allclose(a, b, rtol=1e-10)
+    parts = _potential_parts(potential, toolkit.Configuration(model, q))
+    for part in parts:
+        assert np.all(np.isfinite(part))
     # the tiny disc 1.4e6 m away: C = (1.4e6 / 1e-6)⁸ ≈ 1.6e97, finite
-    assert 1e96 < fast[0][:, 0].min() < np.inf
+    assert 1e96 < parts[0][:, 0].min() < np.inf
 
 
 def test_the_thesis_contour_is_finite_at_the_farthest_point_a_chain_reaches() -> None:
     """1e9 m from an obstacle of 1e-6 m (1000 links of 1e6 m): C ≈ 1e120 and (C − 1)² ≈ 1e240,
-    what the gradient divides by; the contour kernel and the numpy reference agree."""
+    what the gradient divides by."""
     least = shapes.MIN_SIZE
     obstacles = [
         circle((0.0, 0.0), least, name="disc"),
@@ -447,11 +442,6 @@ def test_the_thesis_contour_is_finite_at_the_farthest_point_a_chain_reaches() ->
     assert np.all(np.isfinite(value)) and np.all(np.isfinite(gradient))
     assert np.all(np.isfinite((value - 1.0) ** 2))
     assert value.max() < 1e125
-    kernels = compiled.kernels()
-    assert kernels is not None
-    k_value, k_gradient = potential._compute(points)
-    np.testing.assert_allclose(k_value, value, rtol=1e-12)
-    np.testing.assert_allclose(k_gradient, gradient, rtol=1e-12)
     # what a radius of 1e-40 m gives 1 m away: an infinite contour (the old NaN gradient)
     with np.errstate(over="ignore"):
         assert np.isinf(np.float64(1.0 / 1e-40) ** 8)

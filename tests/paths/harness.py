@@ -1,14 +1,16 @@
-"""The whole control step, compiled against the numpy reference: the cases and the comparison.
+"""The whole control step, fused, against the Python reference: the cases and the comparison.
 
 Each :class:`Case` names one controller and the states it is evaluated at; :func:`setup`
-builds them, and :func:`compare` evaluates ``controller.solve(t, q, q̇)`` at each state on the
-compiled path (the default) and inside :func:`toolkit.compiled.reference_path`, and holds the
-commands x (θ̇ or θ̈) to
+builds them, and :func:`compare` evaluates ``controller.evaluate(t, q, q̇)`` at each state
+(the fused C++ step where it covers the controller and the state) and the Python
+implementation, ``controller.solve(t, q, q̇).x`` inside
+:func:`toolkit.compiled.reference_path`, and holds the commands x (θ̇ or θ̈) to
 
-    max |x_compiled − x_reference| ≤ 1e-10 · max(1, max |x_reference|),
+    max |x_fused − x_reference| ≤ 1e-10 · max(1, max |x_reference|),
 
-while it counts the kernel calls of the compiled evaluations (at least one per state, and
-each kernel the case names).
+while it counts the states at which the fused step answered. A controller the fused step
+does not cover (``fused_reason`` says why) runs the Python implementation in both calls:
+it is counted, and must answer at no state.
 
 The families (:data:`CASES`):
 
@@ -36,15 +38,11 @@ state.
 
 from __future__ import annotations
 
-import types
 import warnings
-from collections import Counter
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -53,7 +51,6 @@ from tests.random_arms import random_planar_urdf
 from toolkit import compiled
 from toolkit.bench import evaluation
 from toolkit.collision.scene import CollisionScene
-from toolkit.compiled import switch
 from toolkit.description.presets import PRESETS
 from toolkit.errors import ToolkitError
 from toolkit.model.loader import load
@@ -121,7 +118,6 @@ class Case:
             for ``hqp`` and ``hyper``, whose scenario or constraints say it).
         solver: ``exact``, ``chiaverini``, ``damped`` or ``hqp``.
         states: The number of states (q, q̇) compared.
-        kernels: Kernels that must run at every state on the compiled path.
     """
 
     id: str
@@ -131,7 +127,6 @@ class Case:
     potential: str = ""
     solver: str = "exact"
     states: int = 6
-    kernels: frozenset[str] = frozenset({"checked_copy"})
 
 
 @dataclass(frozen=True)
@@ -144,29 +139,15 @@ class Setup:
 
 @dataclass(frozen=True)
 class Comparison:
-    """What :func:`compare` found: the worst relative difference and the kernels that ran.
+    """What :func:`compare` found.
 
     Attributes:
-        worst: The largest relative difference of ``solve`` and of ``evaluate``.
-        calls: The kernel calls of the compiled ``solve``.
+        worst: The largest relative difference of ``evaluate`` from the reference.
         fused: The states at which ``evaluate`` took the fused step.
     """
 
     worst: float
-    calls: Counter[str]
     fused: int = 0
-
-
-#: Kernels every compiled evaluation calls: the state's checked copy, the in-plane
-#: kinematics and the two-level solve (a 2×n tip task over the potential task's J = I).
-_STEP = frozenset({"checked_copy", "planar_state", "two_level_exact"})
-#: The kernel each obstacle potential calls at every state (the clearance potential's
-#: states each have a link inside d₀).
-_POTENTIAL_KERNEL = {
-    "clearance": "distance_gradients",
-    "thesis": "thesis_gradient",
-    "manipulability": "revolute_manipulability",
-}
 
 
 def _cases() -> list[Case]:
@@ -174,9 +155,8 @@ def _cases() -> list[Case]:
     for arm in PRESETS:
         for level in LEVELS:
             for potential in POTENTIALS:
-                kernels = _STEP | {_POTENTIAL_KERNEL[potential]}
                 case_id = f"preset-{arm}-{level}-{potential}"
-                cases.append(Case(case_id, "preset", arm, level, potential, kernels=kernels))
+                cases.append(Case(case_id, "preset", arm, level, potential))
     for arm in regression_cases.PRESETS:
         for potential in regression_cases.POTENTIALS:
             for level in regression_cases.LEVELS:
@@ -190,38 +170,27 @@ def _cases() -> list[Case]:
                             potential,
                             solver,
                             states=regression_cases.RANDOM_STATES + 1,
-                            kernels=frozenset({"checked_copy", "planar_state"}),
                         )
                     )
     for arm in PRESETS:
         for level in LEVELS:
-            kernels = frozenset({"checked_copy", "distance_gradients", "revolute_manipulability"})
-            cases.append(Case(f"hqp-{arm}-{level}", "hqp", arm, level, "", "hqp", kernels=kernels))
+            cases.append(Case(f"hqp-{arm}-{level}", "hqp", arm, level, "", "hqp"))
     for seed in RANDOM_ARMS:
         for level in LEVELS:
             for potential in ("thesis", "clearance"):
-                kernels = _STEP | {_POTENTIAL_KERNEL[potential]}
                 case_id = f"random{seed}-{level}-{potential}"
-                cases.append(
-                    Case(case_id, "random", f"random{seed}", level, potential, kernels=kernels)
-                )
+                cases.append(Case(case_id, "random", f"random{seed}", level, potential))
     for name in THIRD_PARTY:
         for potential in POTENTIALS:
             label = Path(name).name.removesuffix(".urdf")
-            # w of a chain with a prismatic joint is computed from the frames (no kernel)
-            kernels = _STEP | ({_POTENTIAL_KERNEL[potential]} - {"revolute_manipulability"})
             case_id = f"third-party-{label}-{potential}"
-            cases.append(Case(case_id, "third-party", name, "velocity", potential, kernels=kernels))
+            cases.append(Case(case_id, "third-party", name, "velocity", potential))
     for name in hyper_names():
         n = int("".join(ch for ch in name.split("/")[1].split("_")[0] if ch.isdigit()))
         if n <= HYPER_SMALL or name in HYPER_LARGE:
             level: Level = "velocity" if name.endswith("_vel") else "acceleration"
-            # the broad phase of the link–obstacle and the link–link pairs, and the gradients
-            kernels = frozenset(
-                {"checked_copy", "obstacle_pairs", "self_pairs", "distance_gradients"}
-            )
             solver = "hqp" if "_hqp_" in name else "exact"
-            cases.append(Case(name.replace("/", "-"), "hyper", name, level, "", solver, 4, kernels))
+            cases.append(Case(name.replace("/", "-"), "hyper", name, level, "", solver, 4))
     return cases
 
 
@@ -313,7 +282,7 @@ def _perturbed(
                 controller.solve(TIME, q, qd)  # again, from coal's warm start (see above)
         except ToolkitError:
             continue
-        if controller.state.near_distances(within).rows.size:
+        if bool((controller.state.distances.distance < within).any()):
             states.append((q, qd))
     if len(states) < count:
         raise AssertionError(f"only {len(states)} of {count} states near q0 evaluate")
@@ -361,91 +330,38 @@ def setup(case: Case) -> Setup:
     return Setup(controller, tuple(_drawn(controller, case.states, seed, near)))
 
 
-@contextmanager
-def counted_kernels() -> Iterator[Counter[str]]:
-    """Count every kernel call of the block, by name.
-
-    :func:`toolkit.compiled.kernels` returns a stand-in for the extension whose kernels of
-    :data:`toolkit.compiled.switch.KERNELS` count their calls and call the extension's.
-    """
-    module = compiled.kernels()
-    if module is None:
-        raise AssertionError("the compiled path is off: kernels() is None")
-    calls: Counter[str] = Counter()
-    proxy = types.ModuleType(module.__name__)
-    for name in dir(module):
-        value = getattr(module, name)
-        if name in switch.KERNELS:
-            value = _counting(value, name, calls)
-        setattr(proxy, name, value)
-    previous = switch._module
-    switch._module = proxy
-    try:
-        yield calls
-    finally:
-        switch._module = previous
-
-
-def _counting(function: Callable[..., Any], name: str, calls: Counter[str]) -> Callable[..., Any]:
-    def counted(*args: Any, **kwargs: Any) -> Any:
-        calls[name] += 1
-        return function(*args, **kwargs)
-
-    return counted
-
-
 def compare(
     controller: TaskPriorityController,
     states: Sequence[tuple[np.ndarray, np.ndarray]],
     what: str,
-    kernels: frozenset[str] = frozenset(),
 ) -> Comparison:
-    """``controller.solve(TIME, q, q̇).x`` compiled, and ``evaluate``, against the reference.
+    """``controller.evaluate(TIME, q, q̇)`` against the reference's ``solve(TIME, q, q̇).x``.
 
     ``evaluate`` takes the fused step (:mod:`toolkit.compiled.fused`) where it covers the
-    controller and the state, and the compiled ``solve`` otherwise; both are held to the
-    reference at every state.
+    controller and the state, and the Python implementation otherwise; the reference is the
+    Python implementation inside :func:`toolkit.compiled.reference_path`.
 
     Raises:
-        AssertionError: A difference above :data:`TOLERANCE` (relative to max(1, |x_ref|)),
-            or a compiled evaluation that called no kernel, or not every one of ``kernels``.
+        AssertionError: A difference above :data:`TOLERANCE` (relative to max(1, |x_ref|)).
     """
     if not states:
         raise AssertionError(f"{what}: no states")
     worst = 0.0
     fused = 0
-    total: Counter[str] = Counter()
     for k, (q, qd) in enumerate(states):
-        with counted_kernels() as calls:
-            fast = np.array(controller.solve(TIME, q, qd).x)
-        if not calls or not kernels <= calls.keys():
-            raise AssertionError(
-                f"{what}, state {k}: the compiled evaluation called {dict(calls)}; expected "
-                f"at least one call of each of {sorted(kernels)}"
-            )
-        total += calls
         with compiled.reference_path():
             reference = np.array(controller.solve(TIME, q, qd).x)
-        if fast.shape != reference.shape:
-            raise AssertionError(f"{what}, state {k}: shapes {fast.shape} and {reference.shape}")
-        scale = max(1.0, float(np.abs(reference).max(initial=0.0)))
-        error = float(np.abs(fast - reference).max(initial=0.0)) / scale
-        if not error <= TOLERANCE:
-            raise AssertionError(
-                f"{what}, state {k}: max |x_compiled − x_reference| = {error * scale:.3g} "
-                f"(scale {scale:.3g}, relative {error:.3g} > {TOLERANCE:g})"
-            )
-        worst = max(worst, error)
-        # evaluate: the fused step where it covers the controller and the state
         command = np.array(controller.evaluate(TIME, q, qd))
         # the task-priority controller's record is None after the fused step only
         covered = getattr(controller, "fused_reason", None) == ""
         fused += covered and controller.last_solution is None
+        scale = max(1.0, float(np.abs(reference).max(initial=0.0)))
         error = float(np.abs(command - reference).max(initial=0.0)) / scale
         if not (command.shape == reference.shape and error <= TOLERANCE):
             raise AssertionError(
                 f"{what}, state {k}: evaluate differs from the reference by {error:.3g} "
-                f"(relative; fused step: {getattr(controller, 'fused_reason', 'n/a') or 'taken'})"
+                f"(relative; shapes {command.shape}, {reference.shape}; fused step: "
+                f"{getattr(controller, 'fused_reason', 'n/a') or 'taken'})"
             )
         worst = max(worst, error)
-    return Comparison(worst, total, fused)
+    return Comparison(worst, fused)

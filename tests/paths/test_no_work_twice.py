@@ -1,9 +1,9 @@
 """One controller evaluation calls each Pinocchio and coal kernel at most once (no work done
 twice), and none that it does not need.
 
-``solve`` is counted on the compiled kernels and on the numpy reference (the Python path
-calls Pinocchio's Python functions); ``evaluate`` by the fused step calls none of them (its
-Pinocchio and coal calls are C++ calls inside the one compiled call).
+``solve`` (the Python implementation) is counted through Pinocchio's Python functions;
+``evaluate`` by the fused step calls none of them (its Pinocchio and coal calls are C++ calls
+inside the one compiled call).
 """
 
 from __future__ import annotations
@@ -14,21 +14,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from toolkit import compiled
 from toolkit.bench.evaluation import _controller, arm_model, build_controller
 from toolkit.potentials import ThesisObstaclePotential
-
-#: The compiled path forms the tip Jacobian from the joint Jacobians; the numpy reference
-#: asks Pinocchio for the tip frame's.
-PATHS = ("compiled", "reference")
-
-
-def _on(path: str):  # type: ignore[no-untyped-def]
-    """A context for ``path``: the compiled kernels (the default) or the numpy reference."""
-    from contextlib import nullcontext
-
-    return nullcontext() if path == "compiled" else compiled.reference_path()
-
 
 KERNELS = (
     "forwardKinematics",
@@ -60,13 +47,11 @@ def _count(monkeypatch: pytest.MonkeyPatch, evaluate) -> Counter[str]:
     return calls
 
 
-@pytest.mark.parametrize("path", PATHS)
-def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch, path: str) -> None:
+def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch) -> None:
     controller = _controller("arm4", 3)
     q, qd = np.array([-1.2, 0.5, -0.4, 0.8]), np.full(4, 0.1)  # clear of every obstacle
-    with _on(path):
-        controller.solve(0.3, q, qd)  # warm up
-        calls = _count(monkeypatch, lambda: controller.solve(0.3, q, qd))
+    controller.solve(0.3, q, qd)  # warm up
+    calls = _count(monkeypatch, lambda: controller.solve(0.3, q, qd))
     once = {
         "forwardKinematics",
         "computeJointJacobians",
@@ -75,13 +60,13 @@ def test_each_kernel_runs_once_per_evaluation(monkeypatch: pytest.MonkeyPatch, p
         "aba",
         "updateGeometryPlacements",
         "computeDistances",
-    } | ({"getFrameJacobian"} if path == "reference" else set())
+        "getFrameJacobian",
+    }
     assert dict(calls) == dict.fromkeys(once, 1)
 
 
-@pytest.mark.parametrize("path", PATHS)
 def test_velocity_level_thesis_potential_needs_kinematics_only(
-    monkeypatch: pytest.MonkeyPatch, path: str
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     model = arm_model("arm7")
     controller = build_controller(model, "velocity", "thesis")
@@ -90,21 +75,21 @@ def test_velocity_level_thesis_potential_needs_kinematics_only(
     )  # type: ignore[attr-defined]
     q = np.radians([170.0, 0.0, -160.0, -10.0, 0.0, -20.0, 30.0])
     contours = Counter[str]()
-    original = potential._compute
+    original = potential._evaluate
 
     def counting(points):
         contours["evaluate"] += 1
         return original(points)
 
-    with _on(path):
-        controller.solve(0.3, q)
-        monkeypatch.setattr(potential, "_compute", counting)
-        calls = _count(monkeypatch, lambda: controller.solve(0.3, q))
+    controller.solve(0.3, q)
+    monkeypatch.setattr(potential, "_evaluate", counting)
+    calls = _count(monkeypatch, lambda: controller.solve(0.3, q))
     once = {
         "forwardKinematics",
         "computeJointJacobians",
         "updateFramePlacements",
-    } | ({"getFrameJacobian"} if path == "reference" else set())
+        "getFrameJacobian",
+    }
     assert dict(calls) == dict.fromkeys(once, 1)
     assert contours["evaluate"] == 1  # the domain check and the gradient share the contours
 

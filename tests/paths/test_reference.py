@@ -1,10 +1,9 @@
-"""The whole control step equals the numpy reference to 1e-10 on every case of the harness.
+"""The fused control step equals the Python reference to 1e-10 on every case of the harness.
 
 ``tests/paths/harness.py`` holds the cases (presets, the regression's solvers, the
 hierarchical QP, random planar URDFs, third-party files, the hyper-redundant worlds with
-self-contact) and the comparison of ``controller.solve(t, q, q̇).x`` and of
-``controller.evaluate`` (the fused step where it applies), compiled against
-:func:`toolkit.compiled.reference_path`.
+self-contact) and the comparison of ``controller.evaluate`` (the fused step where it
+applies) with ``controller.solve(t, q, q̇).x`` inside :func:`toolkit.compiled.reference_path`.
 """
 
 from __future__ import annotations
@@ -12,17 +11,16 @@ from __future__ import annotations
 import pytest
 
 from tests.paths.harness import CASES, Case, compare, setup
-from toolkit import compiled
+from toolkit.compiled import fused
 from toolkit.kinematics.configuration import Configuration
 
 
 @pytest.mark.parametrize("case", CASES, ids=[case.id for case in CASES])
-def test_the_compiled_step_equals_the_reference(case: Case) -> None:
-    assert compiled.kernels() is not None  # the extension is built and up to date
+def test_the_fused_step_equals_the_reference(case: Case) -> None:
+    assert fused.extension() is not None  # the extension is built and up to date
     built = setup(case)
     assert len(built.states) == case.states
-    comparison = compare(built.controller, built.states, case.id, case.kernels)
-    assert comparison.calls.total() >= len(built.states)
+    comparison = compare(built.controller, built.states, case.id)
     # evaluate took the fused step where it covers the controller (not at a near-singular
     # state, nor where a damped first level damps); a controller it does not cover says why
     reason = getattr(built.controller, "fused_reason", "not the task-priority controller")

@@ -1,4 +1,4 @@
-"""The release files: the sdist holds the sources, the wheel its compiled kernels, and it installs.
+"""The release files: the sdist holds the sources, the wheel its fused step, and it installs.
 
 The sdist and the wheel are built as ``make wheel`` builds them, but offline: ``python -m build
 --no-isolation`` (setuptools, numpy and build from the dev dependencies) from a copy of the
@@ -134,7 +134,7 @@ def test_data_files_are_found() -> None:
     data = _package_data_files()
     # The list is derived, not written by hand; it must at least hold what `list` reads.
     assert "toolkit/py.typed" in data
-    assert "toolkit/compiled/step_kernels.c" in data
+    assert "toolkit/compiled/fused_step.cpp" in data
     assert sum(f.startswith("toolkit/scenarios/data/") and f.endswith(".toml") for f in data) >= 18
 
 
@@ -145,25 +145,22 @@ def test_sdist_holds_what_the_build_needs(dists: Dists) -> None:
         names = {n.removeprefix(top) for n in archive.getnames()}
     for name in ("pyproject.toml", "setup.py", "README.md", "LICENSE", "PKG-INFO"):
         assert name in names
-    assert "toolkit/compiled/step_kernels.c" in names  # the kernels' C source
-    assert "toolkit/compiled/_step_kernels.pyi" in names
+    assert "toolkit/compiled/fused_step.cpp" in names  # the fused step's C++ source
     package = [f for f in _checkout_files() if f.startswith("toolkit/")]
     assert [f for f in package if f not in names] == []
     assert not any(n.endswith(".so") for n in names)  # sources only, nothing built
 
 
-def test_wheel_holds_the_kernels_and_every_data_file(dists: Dists) -> None:
-    # auditwheel found nothing but the C library to link against (it grafted no library)
+def test_wheel_holds_the_fused_step_and_every_data_file(dists: Dists) -> None:
+    # auditwheel grafted no library: Pinocchio, coal and boost.python are the pin wheel's
     assert dists.wheel.name.startswith(f"planar_priority_toolkit-{VERSION}-cp311-cp311-manylinux")
     with zipfile.ZipFile(dists.wheel) as archive:
         names = set(archive.namelist())
         entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))
         console = archive.read(entry_points).decode()
     assert [f for f in _package_data_files() if f not in names] == []
-    compiled = [n for n in names if n.startswith("toolkit/compiled/_step_kernels.")]
-    assert sorted(Path(n).suffix for n in compiled) == [".pyi", ".so"]  # the extension, built
-    fused = [n for n in names if n.startswith("toolkit/compiled/_fused_step.")]
-    assert [Path(n).suffix for n in fused] == [".so"]  # the fused C++ step, built
+    extensions = [n for n in names if n.endswith(".so")]
+    assert [Path(n).name.split(".")[0] for n in extensions] == ["_fused_step"]  # the one built
     # its C++ sources are in the sdist, not the wheel's business beyond the package data
     assert "toolkit/compiled/fused_step.cpp" in names
     assert "toolkit/py.typed" in names and "toolkit/cli/main.py" in names
@@ -210,16 +207,8 @@ def test_wheel_installs_from_the_index_and_runs_compiled_outside_the_checkout(
     assert Path(path).is_relative_to(site)  # the wheel, not the checkout
     assert version == VERSION
 
-    # the control step's C kernels are in the wheel, and the installed package uses them
-    kernels = _run(
-        python, "-c", "from toolkit import compiled; print(compiled.kernels().__file__)", cwd=work
-    )
-    assert kernels.returncode == 0, kernels.stderr
-    assert kernels.stderr == ""  # no warning that the numpy path runs instead
-    assert Path(kernels.stdout.strip()).is_relative_to(site)
-    assert Path(kernels.stdout.strip()).suffix == ".so"
-
-    # the fused step too: built against the pin the index installs, and taken by a controller
+    # the fused step is in the wheel, built against the pin the index installs, and taken by
+    # a controller
     fused = _run(
         python,
         "-c",
@@ -251,7 +240,6 @@ def test_wheel_installs_from_the_index_and_runs_compiled_outside_the_checkout(
     ran = _run(python, "-m", "toolkit", "run", "fig5_3", "--out", outputs, "--quiet", cwd=work)
     assert ran.returncode == 0, ran.stderr
     assert "fig5_3: completed" in ran.stdout
-    assert "compiled kernels" not in ran.stderr and "reference path" not in ran.stderr
-    assert "fused control step" not in ran.stderr
+    assert "fused control step" not in ran.stderr and "Python path runs" not in ran.stderr
     for name in ("metrics.json", "result.npz", "arm.png", "timeseries.png", "animation.html"):
         assert (outputs / name).stat().st_size > 0

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import toolkit
-from toolkit import compiled
 from toolkit.collision import CollisionScene
 from toolkit.errors import InputError
 from toolkit.obstacles import rectangle
@@ -264,8 +263,8 @@ def test_settings_refuse_a_run_that_would_never_end() -> None:
         SimulationSettings(1.0, dt=2.0)
 
 
-def test_the_tip_task_is_the_tracking_loop_and_its_kernel_equals_the_loop() -> None:
-    """Both paths give (5.6) of the tip: the loop of TrackingTask, term for term."""
+def test_the_tip_task_is_the_tracking_loop() -> None:
+    """The tip task gives (5.6) of the tip: the loop of TrackingTask, term for term."""
     line = straight_line(np.array([0.6, 0.4]), np.array([0.2, 0.9]), 2.0)
     task = TipPositionTask(line, gain=7.0, c1=30.0, c2=200.0)
     assert isinstance(task, TrackingTask) and task.name == "tip_position"
@@ -276,13 +275,10 @@ def test_the_tip_task_is_the_tracking_loop_and_its_kernel_equals_the_loop() -> N
         r, rd, rdd = line.position(t), line.velocity(t), line.acceleration(t)
         e, e_rate = r - state.tip_position, rd - state.tip_jacobian @ qd
         h = rdd - state.tip_jdot_qdot + 30.0 * e_rate + 200.0 * e
-        with compiled.reference_path():
-            assert np.array_equal(task.error(state, t), e)
-            assert np.array_equal(task.error_rate(state, t), e_rate)
-            assert np.array_equal(task.velocity_target(state, t), rd + 7.0 * e)
-            assert np.array_equal(task.acceleration_target(state, t), h)
+        assert np.array_equal(task.error(state, t), e)
+        assert np.array_equal(task.error_rate(state, t), e_rate)
         assert np.array_equal(task.velocity_target(state, t), rd + 7.0 * e)
-        assert np.allclose(task.acceleration_target(state, t), h, rtol=1e-13, atol=1e-13)
+        assert np.array_equal(task.acceleration_target(state, t), h)
 
 
 def test_solve_returns_the_command_and_what_each_level_misses() -> None:
@@ -305,10 +301,12 @@ def test_solve_returns_the_command_and_what_each_level_misses() -> None:
     bounds = JointBounds(ARM4.lower, ARM4.upper, dt=1e-2)
     hqp = HierarchicalController(ARM4, tasks[:1], [bounds], level="velocity")
     solution = hqp.solve(t, q)
-    assert np.array_equal(solution.x, hqp.evaluate(t, q)) and solution.level == "velocity"
-    assert solution.names == ("constraints", "tip_position")
+    assert solution.level == "velocity" and solution.names == ("constraints", "tip_position")
     assert solution.residuals == tuple(s.norm for s in hqp.last_hqp.slacks)  # type: ignore[union-attr]
     assert max(solution.residuals) < 1e-8  # the bounds held and the tip met
+    # evaluate: the same command, by the fused step (no row binds: no QP)
+    np.testing.assert_allclose(hqp.evaluate(t, q), solution.x, rtol=0, atol=1e-10)
+    assert hqp.fused_reason == "" and hqp.last_hqp is not None and hqp.last_hqp.qp_solves == 0
 
 
 def test_the_simulator_takes_the_command_from_evaluate() -> None:

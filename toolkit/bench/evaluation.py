@@ -15,13 +15,13 @@ Python directly on fresh data: forward kinematics with q̇, joint Jacobians, fra
 placements; at acceleration level also the tip's classical acceleration and ABA (the
 potential task's free acceleration, 5.9); with the clearance potential also the geometry
 placements and all distances (with the scene's distance requests: signed, GJK to 1e-12).
-(The tip Jacobian is formed from the joint Jacobians, so Pinocchio's frame Jacobian is no
-longer called; the rows measured before the compiled path counted it, and CRBA and RNEA in
-place of ABA.) The evaluation of every row is the fused step
+(The fused step forms the tip Jacobian from the joint Jacobians, so Pinocchio's frame
+Jacobian is not counted; the rows measured before the step was compiled counted it, and CRBA
+and RNEA in place of ABA.) The evaluation of every row is the fused step
 (:mod:`toolkit.compiled.fused`), which makes these calls in C++ (and computes only the
 distances of pairs that can act), so it can take less than its kernel. Each row times three
-calls interleaved, on the same states: the evaluation, the same evaluation on the numpy
-reference path (:func:`toolkit.compiled.reference_path`) and the kernel; medians are
+calls interleaved, on the same states: the evaluation, the same evaluation by the Python
+implementation (:func:`toolkit.compiled.reference_path`) and the kernel; medians are
 reported, and their ratios are what a busy machine leaves comparable.
 """
 
@@ -87,12 +87,12 @@ class BenchRecord:
 
     @property
     def ratio(self) -> float:
-        """Eval / kernel (the compiled path)."""
+        """Eval / kernel (the fused step)."""
         return self.eval_us / self.kernel_us
 
     @property
     def reference_ratio(self) -> float:
-        """Eval / kernel on the numpy reference path."""
+        """Eval / kernel of the Python implementation."""
         return self.reference_us / self.kernel_us
 
     @property

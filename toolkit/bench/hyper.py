@@ -5,17 +5,19 @@ A control step is one evaluation of the controller of a shipped hyper-redundant 
 joint-limit potential, and the dissipation at acceleration level) in its null space, solved
 by the exact priority solver, in the world's walls (the horn has 2(n − 1) of them) with the
 scene's broad phase and self-contact (link pairs) on, as in the shipped scenarios. The
-hierarchical QP's step (clearance as constraints above the tip task) is timed beside it at
-the velocity level. Every row is timed interleaved with the others in one run, on states
+hierarchical QP's step (clearance and the joint bounds as constraints above the tip task,
+with the watch distance d_watch of the scenario) is timed beside it at the velocity level.
+Both are the fused step where it answers (the HQP's where no constraint row binds, which
+is every state near the start). Every row is timed interleaved with the others in one run, on states
 near the start (a seeded perturbation of q₀ and q̇), on the CPU clock of the thread.
 
 Each row also gives its kernel: the time spent inside Pinocchio's and coal's own functions
 (forward kinematics, Jacobians, placements, ``computeDistances``, the dynamics), measured
 in a second pass over the same states with every function of the ``pinocchio`` and ``coal``
-modules timed where it is called, by the controller's ``solve`` (the Python path, on the C
-kernels: the fused step of ``evaluate`` calls the same algorithms in C++, where they cannot
-be timed from here). And the pairs evaluated: how many link–obstacle and link–link pairs the
-broad phase handed to coal (the median over the states).
+modules timed where it is called, by the controller's ``solve`` (the Python implementation:
+the fused step of ``evaluate`` calls the same algorithms in C++, where they cannot be timed
+from here). And the pairs evaluated: how many link–obstacle and link–link pairs the broad
+phase handed to coal (the median over the states).
 
 The growth exponent from n = 10 to n = 100 is
 
@@ -209,8 +211,8 @@ def _kernels(
 ) -> tuple[dict[tuple[int, str, str], float], dict[tuple[int, str, str], tuple[int, int]]]:
     """The median kernel [µs] and the median pairs given to coal, per row (second pass).
 
-    ``calls`` are the rows' ``solve`` at the same states: the Python path (on the C kernels),
-    which makes its Pinocchio and coal calls through their Python functions, so that they can
+    ``calls`` are the rows' ``solve`` at the same states: the Python implementation, which
+    makes its Pinocchio and coal calls through their Python functions, so that they can
     be timed; the fused step makes the same algorithms' calls in C++, on the pairs its own
     exact skip leaves (fewer than the broad phase hands to coal: a self pair whose bounding
     circles are d₀ apart is not asked for). Interleaved as the first pass is (sample k of

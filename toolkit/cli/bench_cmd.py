@@ -204,8 +204,8 @@ def run(args: argparse.Namespace) -> int:
             f"{r.reference_ratio:>8.2f}{r.speedup:>10.2f}"
         )
     print(
-        "\neval: the compiled path (the default: the fused C++ step); numpy: the same "
-        "evaluation on the numpy reference path;\nratio: evaluation / kernel (its Pinocchio "
+        "\neval: the fused C++ step (the default); numpy: the same "
+        "evaluation by the Python implementation;\nratio: evaluation / kernel (its Pinocchio "
         "and coal calls, made from Python), all three timed interleaved"
     )
     slopes = scaling_exponents(records)

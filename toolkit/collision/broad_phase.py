@@ -20,9 +20,8 @@ twice, and the pairs come out link-major, ascending.
 Links against each other: the self pairs (at most n(n − 1)/2) are tested pair by pair (the
 box gap and the gap of the bounding circles).
 
-Both are computed in numpy here (the reference) and by ``_step_kernels.obstacle_pairs`` and
-``_step_kernels.self_pairs`` on the compiled path, which return the same pairs. What each
-costs, measured in the horn at n = 100, is on ``docs/howto/hyper-redundant.md``.
+Both are vectorised in numpy over every link (or self pair) at once. What each costs,
+measured in the horn at n = 100, is on ``docs/howto/hyper-redundant.md``.
 """
 
 from __future__ import annotations
@@ -60,7 +59,7 @@ def box_gaps(a: Boxes, b: Boxes, first: np.ndarray, second: np.ndarray) -> np.nd
 
 
 def all_box_gaps(a: Boxes, b: Boxes) -> np.ndarray:
-    """(len(a), len(b)) the gap of every pair of boxes [m]: the all-pairs reference."""
+    """(len(a), len(b)) the gap of every pair of boxes [m], all pairs at once."""
     gap = np.maximum(
         np.maximum(b.lo[None, :, :] - a.hi[:, None, :], a.lo[:, None, :] - b.hi[None, :, :]), 0.0
     )
@@ -134,9 +133,9 @@ class ObstacleGrid:
                 break
             cell *= 2.0
         #: The grid's lower corner [m], cell size [m] and (columns, rows).
-        self.origin = np.ascontiguousarray(low, dtype=float)
+        self.origin = low
         self.cell = float(cell)
-        self.shape = np.ascontiguousarray(shape, dtype=np.int64)
+        self.shape = shape
         width = last[:, 0] - first[:, 0] + 1 if count else np.zeros(0, dtype=np.int64)
         height = last[:, 1] - first[:, 1] + 1 if count else np.zeros(0, dtype=np.int64)
         owner, rank = _ragged(width * height)
@@ -146,11 +145,9 @@ class ObstacleGrid:
         )
         order = np.lexsort((owner, cells))
         #: The obstacles of every cell, cell after cell, each cell's ascending.
-        self.items = np.ascontiguousarray(owner[order], dtype=np.int64)
+        self.items = owner[order]
         #: Where each cell's obstacles start in :attr:`items` (one more entry at the end).
-        self.starts = np.ascontiguousarray(
-            np.searchsorted(cells[order], np.arange(int(np.prod(shape)) + 1)), dtype=np.int64
-        )
+        self.starts = np.searchsorted(cells[order], np.arange(int(np.prod(shape)) + 1))
 
     def cells_of(self, points: np.ndarray) -> np.ndarray:
         """(k,) the cell of each point, −1 outside the grid (no obstacle within reach)."""

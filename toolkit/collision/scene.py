@@ -31,12 +31,12 @@ Self pairs. Both links move: with p_i on link i, p_j on link j and n from i to j
 joints from i to j contribute).
 
 Deep overlaps. Every answer of coal is checked (finite, bounded, a unit normal in the
-plane; ``_step_kernels.pair_checks`` on the compiled path). A pair that fails — coal's EPA
-giving up on a deep penetration, or two crossing capsules (a link through a disc's centre,
-or through another link) resolved along the plane normal — is found again in closed form in
-the plane (:mod:`toolkit.collision.planar_distance`): a deep overlap is a negative distance
-like any other, never a refusal. A self pair of capsules at different heights along the
-normal is a true 3-D distance, and its normal may leave the plane.
+plane). A pair that fails — coal's EPA giving up on a deep penetration, or two crossing
+capsules (a link through a disc's centre, or through another link) resolved along the plane
+normal — is found again in closed form in the plane (:mod:`toolkit.collision.planar_distance`):
+a deep overlap is a negative distance like any other, never a refusal. A self pair of
+capsules at different heights along the normal is a true 3-D distance, and its normal may
+leave the plane.
 
 Broad phase. With a ``cutoff``, only the pairs whose boxes are within it are given to
 coal (:mod:`toolkit.collision.broad_phase`: a uniform grid of the obstacles, the links
@@ -60,9 +60,8 @@ formed, and check nothing themselves. The query checks, once and in this order:
    (forward kinematics of a configuration that is not finite), before coal runs;
 3. coal's answers, after the broad phase and ``computeDistances``: every d finite and
    bounded; the normal unit and in the plane for every row (every touching or overlapping
-   pair is one, whatever ``within``), with ``_step_kernels.pair_checks`` as the fast path
-   on the compiled path; for the self pairs of one plane, also not crossing. An answer
-   that fails is found again in closed form; where even that is not finite,
+   pair is one, whatever ``within``); for the self pairs of one plane, also not crossing.
+   An answer that fails is found again in closed form; where even that is not finite,
    :class:`DistanceError`. A computed pair that is not a row keeps coal's d once it is
    finite and bounded (a separated pair: GJK's normal is not read).
 """
@@ -79,7 +78,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from toolkit import arrays, compiled
+from toolkit import arrays
 from toolkit.collision.broad_phase import Boxes, ObstacleGrid, self_pair_rows
 from toolkit.collision.link_capsules import DEFAULT_LINK_RADIUS, LinkCapsule, link_capsules
 from toolkit.collision.link_segments import SegmentReader
@@ -239,6 +238,17 @@ class _Sweep(NamedTuple):
 def _bounded(distance: np.ndarray) -> np.ndarray:
     """Whether each d is finite and bounded (< 1e12 m: coal signals a failure with −DBL_MAX)."""
     return np.isfinite(distance) & (np.abs(distance) < _IMPLAUSIBLE)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(k, 3) the row-wise cross products a × b: ``np.cross``'s numbers, without its overhead."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    product = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    product[:, 0] = a1 * b2 - a2 * b1
+    product[:, 1] = a2 * b0 - a0 * b2
+    product[:, 2] = a0 * b1 - a1 * b0
+    return product
 
 
 def _plausible(distance: np.ndarray, normal: np.ndarray) -> np.ndarray:
@@ -698,35 +708,13 @@ class CollisionScene(Watched):
             grid = self._grid = ObstacleGrid(
                 self._obstacle_boxes, self._obstacle_centers, self._obstacle_bounds, reach, half
             )
-        radii = self._link_radii + self._pad
-        kernels = compiled.kernels()
-        if kernels is not None:
-            link, obstacle = kernels.obstacle_pairs(
-                a,
-                b,
-                radii,
-                grid.origin,
-                grid.cell,
-                grid.shape,
-                grid.starts,
-                grid.items,
-                grid.boxes.lo,
-                grid.boxes.hi,
-                grid.centers,
-                grid.bounds,
-                reach,
-            )
-        else:
-            link, obstacle = grid.pairs(a, b, radii)
+        link, obstacle = grid.pairs(a, b, self._link_radii + self._pad)
         return link * len(self.obstacles) + obstacle
 
     def _self_rows(self, a: np.ndarray, b: np.ndarray, reach: float) -> np.ndarray:
         """Indices of the self pairs the broad phase keeps at cutoff ``reach``."""
         radii = self._link_radii + self._pad
         bounds = self._link_bounds + self._pad
-        kernels = compiled.kernels()
-        if kernels is not None:
-            return kernels.self_pairs(a, b, radii, bounds, self._self_pairs, reach)
         return self_pair_rows(a, b, radii, bounds, self._self_pairs, reach)
 
     def _sweep(
@@ -917,16 +905,8 @@ class CollisionScene(Watched):
     ) -> np.ndarray:
         """Positions (into ``rows``) of the obstacle answers implausible or off the plane.
 
-        ``_step_kernels.pair_checks`` first on the compiled path (all pass: none); ``rows`` is
-        not needed.
+        ``rows`` is not needed (the self pairs' check, :meth:`_failed_self`, reads it).
         """
-        kernels = compiled.kernels()
-        if kernels is not None and normal.size:
-            plausible, _, largest = kernels.pair_checks(
-                distance, normal, self.model.plane.normal, _IMPLAUSIBLE
-            )
-            if plausible and largest <= _IN_PLANE:
-                return np.zeros(0, dtype=int)
         return np.flatnonzero(~_plausible(distance, normal) | self._out_of_plane(normal))
 
     def _failed_self(
@@ -1210,9 +1190,9 @@ class CollisionScene(Watched):
         The query of :meth:`compute` (module docstring, "One query") with the rows below
         ``within``: the normal and witness point p₁ are read and checked only for them
         (every touching or overlapping pair among them; every d is checked), and
-        ∂d/∂q = −nᵀ J_{p₁} formed for them (``_step_kernels.distance_gradients`` on the
-        compiled path). With :attr:`self_contact`, the self pairs likewise, below ``within``
-        and their distance with every joint at zero (gradients nᵀ(J_{p_j} − J_{p_i})).
+        ∂d/∂q = −nᵀ J_{p₁} formed for them. With :attr:`self_contact`, the self pairs
+        likewise, below ``within`` and their distance with every joint at zero (gradients
+        nᵀ(J_{p_j} − J_{p_i})).
 
         Args:
             model_data: Pinocchio data after forward kinematics and joint Jacobians at q.
@@ -1330,14 +1310,11 @@ class CollisionScene(Watched):
     ) -> np.ndarray:
         """(k, n) −nᵀ J_p of world points ``points`` on ``links``, along world ``normals``.
 
-        ``J`` (6, n) the joint Jacobians in the world; ``_step_kernels.distance_gradients``
-        on the compiled path.
+        ``J`` (6, n) the joint Jacobians in the world (linear rows first): the point's
+        velocity is v + ω × p, so −nᵀJ_p = −(nᵀ J_v + (p × n)ᵀ J_ω), zero in the columns of
+        the joints that do not move the link.
         """
-        kernels = compiled.kernels()
-        if kernels is not None:
-            order = np.arange(links.size)
-            return kernels.distance_gradients(points, normals, J, order, links, self._moves)
-        return -(normals @ J[:3] + np.cross(points, normals) @ J[3:]) * self._moves[links]
+        return -(normals @ J[:3] + _cross(points, normals) @ J[3:]) * self._moves[links]
 
     def _pair_gradients(
         self,

@@ -1,32 +1,22 @@
-"""The compiled control step: the fused C++ step, and C kernels behind the Python interfaces.
+"""The compiled control step: one fused C++ step behind one boundary.
 
-The fused step (:mod:`toolkit.compiled.fused`, the extension ``_fused_step`` on Pinocchio's
-and coal's own C++) evaluates the thesis's controller in one call; which controllers it
-covers is decided by :mod:`toolkit.simulation.fused_plan`. Everything else runs the C
-kernels below and numpy.
+The fused step (:mod:`toolkit.compiled.fused`, the extension ``_fused_step``, source
+``fused_step.cpp`` and the headers of ``fused/``, on Pinocchio's and coal's own C++)
+evaluates the thesis's controller in one call; which controllers it covers is decided by
+:mod:`toolkit.simulation.fused_plan`, and
+:class:`~toolkit.simulation.controller.TaskPriorityController` is the one place that calls
+it. Everything else, and every state the closed form does not
+take, runs the Python implementation: Pinocchio's and coal's Python bindings and numpy, the
+one general implementation of every quantity, which the tests hold the fused step to
+(1e-10, ``tests/paths/test_reference.py``).
 
-The kernels (the extension ``toolkit.compiled._step_kernels``, source
-``toolkit/compiled/step_kernels.c``, signatures in ``_step_kernels.pyi``) fuse the per-step
-arithmetic that the numpy reference does in many small array operations: the planar point
-Jacobians and midpoints, the thesis's obstacle potential, the clearance gradient, the
-manipulability gradient, the joint-limit barrier and the two-level priority solve. The
-objects that use them (:class:`~toolkit.kinematics.Configuration`, the potentials, the
-collision scene, :class:`~toolkit.solver.PrioritySolver`) keep their numpy code as the
-reference path, which the tests hold the compiled one to (1e-10,
-``tests/compiled/test_kernels.py``).
-
-Whether the compiled path is used is decided per call by :func:`kernels`: it returns the
-kernel module, or ``None`` inside :func:`reference_path` or when the environment variable
-``TOOLKIT_REFERENCE_PATH`` is ``1``. The extension is imported on the first call that asks
-for the kernels (it loads in about a millisecond). It is built by ``pip install`` (so by
-``make setup``) with the platform's C compiler against numpy's headers (``setup.py``). An
-extension built from older source (one that lacks a kernel of :data:`~switch.KERNELS` or
-has another :data:`~switch.ABI`) is not used: one warning says so and the numpy path runs.
-
-A kernel refuses an array in the other byte order (TypeError) instead of reading it: every
-array is normalised where it enters the library (:mod:`toolkit.arrays`).
+:func:`reference_path` switches the fused step off for a block, and the environment
+variable ``TOOLKIT_REFERENCE_PATH=1`` for a process (:mod:`toolkit.compiled.switch`). The
+extension is built by ``pip install`` (so by ``make setup``) with a C++17 compiler against
+the pin wheel's headers (``setup.py``); without it, or with one built from other source or
+against another Pinocchio, one warning says so and the Python implementation runs.
 """
 
-from toolkit.compiled.switch import REFERENCE_VARIABLE, kernels, reference_path
+from toolkit.compiled.switch import REFERENCE_VARIABLE, reference_path
 
-__all__ = ["REFERENCE_VARIABLE", "kernels", "reference_path"]
+__all__ = ["REFERENCE_VARIABLE", "reference_path"]

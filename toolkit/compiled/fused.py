@@ -36,12 +36,16 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from toolkit.compiled import switch
-
 #: The extension's import name.
 MODULE = "toolkit.compiled._fused_step"
+#: How to build the extension, for messages.
+REBUILD = (
+    "pip install -e . (make setup runs it) or python setup.py build_ext --inplace in a checkout, "
+    "with a C++17 compiler and Python's headers; an installed sdist: pip install "
+    "--force-reinstall"
+)
 #: The interface version the package is written for (``ABI`` of ``fused_step.cpp``).
-ABI = 1
+ABI = 2
 #: The timing laws of :mod:`toolkit.trajectories.timing`, by the step's codes.
 LAWS = {"cubic": 0, "linear": 1, "trapezoidal": 2}
 #: The potential kinds of ``fused/step.hpp`` (``Term::Kind``).
@@ -88,7 +92,7 @@ def extension() -> ModuleType | None:
     if problem is not None or module is None:
         warnings.warn(
             f"the fused control step is not used: {problem}; the Python path runs instead "
-            f"(build it: {switch.REBUILD})",
+            f"(build it: {REBUILD})",
             RuntimeWarning,
             stacklevel=2,
         )

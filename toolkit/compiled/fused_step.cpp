@@ -5,7 +5,7 @@
 //
 //   make(model, data, spec) -> step        a pin.Model and the state's pin.Data (taken by
 //                                          reference: the caller keeps both alive) and the
-//                                          controller's constants (fused.py, _spec)
+//                                          controller's constants (fused_plan.py, plan)
 //   evaluate(step, t, q, qd, desired)      (x, q, qd): the command and read-only copies of
 //                                          the state; or an int status where the Python
 //                                          path must run (fused/priority.hpp, Status)
@@ -38,7 +38,7 @@ namespace bp = boost::python;
 namespace pin = pinocchio;
 
 // The interface version: toolkit/compiled/fused.py refuses a build with another one.
-static const int ABI = 1;
+static const int ABI = 2;
 static const char *const CAPSULE = "toolkit.compiled._fused_step.Step";
 
 namespace {
@@ -295,6 +295,42 @@ bool clearance_payload(PyObject *payload, const pin::Model &model, Owned &owned,
   return true;
 }
 
+// The HQP's payload: (tolerance, max_entry, posture, clearance, bounds), clearance None or
+// (γ, d_s, a CLEARANCE payload with d₀ = watch), bounds None or (q_min, q_max, γ_q, q̇_max
+// or None).
+bool hqp_payload(PyObject *payload, const pin::Model &model, Owned &owned, fused::HQP &out) {
+  PyObject *oclearance, *obounds;
+  int posture;
+  if (!PyArg_ParseTuple(payload, "ddpOO", &out.tolerance, &out.max_entry, &posture, &oclearance,
+                        &obounds))
+    return false;
+  out.on = true;
+  out.posture = posture != 0;
+  if (oclearance != Py_None) {
+    PyObject *opairs;
+    if (!PyArg_ParseTuple(oclearance, "ddO", &out.gamma, &out.d_safe, &opairs)) return false;
+    if (!clearance_payload(opairs, model, owned, out.clearance)) return false;
+    out.clearance_on = true;
+  }
+  if (obounds != Py_None) {
+    PyObject *olower, *oupper, *ospeed;
+    if (!PyArg_ParseTuple(obounds, "OOdO", &olower, &oupper, &out.bounds_gamma, &ospeed))
+      return false;
+    const int n = model.nv;
+    out.lower.assign(n, 0.0);
+    out.upper.assign(n, 0.0);
+    if (!doubles(olower, n, out.lower.data(), "q_min") ||
+        !doubles(oupper, n, out.upper.data(), "q_max"))
+      return false;
+    if (ospeed != Py_None) {
+      out.speed.assign(n, 0.0);
+      if (!doubles(ospeed, n, out.speed.data(), "speed limits")) return false;
+    }
+    out.bounds_on = true;
+  }
+  return true;
+}
+
 void destroy(PyObject *capsule) {
   delete static_cast<Owned *>(PyCapsule_GetPointer(capsule, CAPSULE));
 }
@@ -333,7 +369,8 @@ PyObject *read_only_copy(const Eigen::VectorXd &values) {
 //         terms: ((kind, gain, payload), ...) with the payload None (MANIPULABILITY),
 //         q_max (JOINT_LIMITS), or that of thesis_payload (THESIS), clearance_payload
 //         (CLEARANCE, with self_payload's self pairs), dissipations (k_D, ...), gravity,
-//         (rcond, epsilon, max_damping, condition), bound)
+//         (rcond, epsilon, max_damping, condition), bound[, hqp]) with hqp that of
+//         hqp_payload (the hierarchical QP's velocity step) or None
 static PyObject *make_step(PyObject *args) {
   PyObject *omodel, *odata, *spec;
   if (!PyArg_ParseTuple(args, "OOO!", &omodel, &odata, &PyTuple_Type, &spec)) return nullptr;
@@ -342,10 +379,11 @@ static PyObject *make_step(PyObject *args) {
   pin::Data *data = extract_ref<pin::Data>(odata, "data");
   if (!data) return nullptr;
   int level, tip_frame, gravity;
-  PyObject *obasis, *onormal, *ogains, *oline, *oterms, *odiss, *osettings;
+  PyObject *obasis, *onormal, *ogains, *oline, *oterms, *odiss, *osettings, *ohqp = Py_None;
   double potential_gain, bound;
-  if (!PyArg_ParseTuple(spec, "iiOOOOdOOiOd", &level, &tip_frame, &obasis, &onormal, &ogains,
-                        &oline, &potential_gain, &oterms, &odiss, &gravity, &osettings, &bound))
+  if (!PyArg_ParseTuple(spec, "iiOOOOdOOiOd|O", &level, &tip_frame, &obasis, &onormal, &ogains,
+                        &oline, &potential_gain, &oterms, &odiss, &gravity, &osettings, &bound,
+                        &ohqp))
     return nullptr;
   if (model->nq != model->nv || tip_frame < 0 ||
       tip_frame >= static_cast<int>(model->frames.size())) {
@@ -440,6 +478,13 @@ static PyObject *make_step(PyObject *args) {
     s.dissipations.push_back(kd);
   }
   Py_DECREF(diss);
+  if (ohqp != Py_None) {
+    if (level != fused::VELOCITY) {
+      PyErr_SetString(PyExc_ValueError, "make: the HQP's step is fused at velocity level only");
+      return nullptr;
+    }
+    if (!hqp_payload(ohqp, *model, *owned, s.hqp)) return nullptr;
+  }
   s.resize(n);
   PyObject *capsule = PyCapsule_New(owned.get(), CAPSULE, destroy);
   if (capsule) owned.release();

@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from toolkit import arrays, compiled
+from toolkit import arrays
 from toolkit.errors import InputError
 from toolkit.kinematics import state_dynamics
 from toolkit.kinematics.manipulability import (
@@ -96,9 +96,6 @@ class Configuration:
             [kind == "revolute" for kind in model.chain.joint_types], dtype=bool
         )
         self._all_revolute = bool(self._revolute.all())
-        #: Whether the midpoints are ½(o_j + o_{j+1}) of the joint origins (checked once on the
-        #: compiled path, see :attr:`midpoint_positions`); None until checked.
-        self._origin_midpoints: bool | None = None if self._all_revolute else False
         #: Whether the model has gravity (read once: pinocchio converts it on every access).
         self._gravity = bool(np.any(model.model.gravity.linear))
         self._n = model.dof
@@ -178,27 +175,7 @@ class Configuration:
     @state_property
     def tip_position(self) -> np.ndarray:
         """r₁ = (x_tip, y_tip) of eq. (5.2) [m]."""
-        planar = self._planar_state
-        if planar is not None:
-            return planar[2]
         return self.frame_position(self.model.tip_frame_id)
-
-    @state_property
-    def _planar_state(
-        self,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """(v, w, tip, J₁, midpoints) of ``_step_kernels.planar_state``; None on the reference path.
-
-        One call from the world joint Jacobian and the tip frame's position: the joint
-        motion (:attr:`planar_joint_motion`), the tip, its Jacobian and the midpoints
-        ½(o_j + o_{j+1}) (used only where :attr:`midpoint_positions` has checked them).
-        """
-        kernels = compiled.kernels()
-        if kernels is None:
-            return None
-        plane = self.model.plane
-        tip = self.data.oMf[self.model.tip_frame_id].translation
-        return kernels.planar_state(self._world_jacobian, plane.basis, plane.normal, tip)
 
     @state_property
     def tip_angle(self) -> float:
@@ -225,21 +202,9 @@ class Configuration:
     def midpoint_positions(self) -> np.ndarray:
         """(n, 2) the thesis's points p_i, midpoints of the links [m].
 
-        On the compiled path of an all-revolute chain, from the joint origins of the world
-        joint Jacobian (½(o_j + o_{j+1}), o_n the tip: no frame is read per link), once it
-        has been seen to equal the midpoint frames' positions at a state.
+        The positions of the model's midpoint frames, in plane coordinates.
         """
-        planar = self._planar_state
-        if planar is None or self._origin_midpoints is False:
-            return self._midpoint_world @ self.model.plane.basis
-        points = planar[4]
-        if self._origin_midpoints is None:
-            frames = self._midpoint_world @ self.model.plane.basis
-            scale = max(1.0, float(np.abs(frames).max(initial=0.0)))
-            self._origin_midpoints = bool(np.abs(points - frames).max(initial=0.0) <= 1e-12 * scale)
-            if not self._origin_midpoints:
-                return frames
-        return points
+        return self._midpoint_world @ self.model.plane.basis
 
     # --- Jacobians -----------------------------------------------------------------
 
@@ -285,15 +250,6 @@ class Configuration:
         return np.array(self.data.J).reshape(6, -1)
 
     @state_property
-    def planar_joint_motion(self) -> tuple[np.ndarray, np.ndarray]:
-        """(v, w): Bᵀ J_v (2, n) and n·J_ω (n,) of the world joint Jacobian (compiled path)."""
-        planar = self._planar_state
-        if planar is not None:
-            return planar[0], planar[1]
-        J, plane = self._world_jacobian, self.model.plane
-        return plane.to_plane(J[:3]), plane.normal @ J[3:]
-
-    @state_property
     def midpoint_jacobians(self) -> np.ndarray:
         r"""(n, 2, n) the Jacobian of every midpoint p_i, in plane coordinates [m/rad].
 
@@ -302,25 +258,14 @@ class Configuration:
 
         .. math:: J_{p}[:, j] = B^T (v_j + \omega_j \times p)
         """
-        kernels = compiled.kernels()
-        if kernels is not None:
-            v, w = self.planar_joint_motion
-            return kernels.points_jacobians(v, w, self.midpoint_positions, self.midpoint_joints)
         return points_jacobians(
             self._world_jacobian, self.model.plane, self._midpoint_world, self._midpoint_moves
         )
 
     @state_property
     def tip_jacobian(self) -> np.ndarray:
-        """J₁ of the tip position, (2, n) [m/rad] (eqs. 4.3, 5.2).
-
-        On the compiled path from the world joint Jacobian and the tip position (every
-        joint moves the tip: columns v_j + w_j (−p₂, p₁)), without Pinocchio's frame Jacobian.
-        """
-        planar = self._planar_state
-        if planar is None:
-            return self.point_jacobian(self.model.tip_frame_id)
-        return planar[3]
+        """J₁ of the tip position, (2, n) [m/rad] (eqs. 4.3, 5.2)."""
+        return self.point_jacobian(self.model.tip_frame_id)
 
     @state_property
     def tip_jacobian_with_orientation(self) -> np.ndarray:
@@ -396,33 +341,12 @@ class Configuration:
     # --- manipulability ------------------------------------------------------------
 
     @state_property
-    def _compiled_manipulability(self) -> tuple[float, np.ndarray | None] | None:
-        """(w, ∂w/∂q) by ``_step_kernels.revolute_manipulability``, ∂w/∂q None near a singularity.
-
-        w is :func:`~toolkit.kinematics.manipulability.planar_manipulability` of J₁ bit for
-        bit; ∂w/∂q is None where the reference takes the SVD for it. None off the compiled
-        path and for chains with a prismatic joint.
-        """
-        kernels = compiled.kernels()
-        if kernels is None or not self._all_revolute:
-            return None
-        v, w = self.planar_joint_motion
-        found, value, gradient = kernels.revolute_manipulability(
-            self.tip_jacobian, v, w, self.tip_position
-        )
-        return value, (gradient if found else None)
-
-    @state_property
     def manipulability(self) -> float:
         """Yoshikawa's measure w = sqrt(det(J₁J₁ᵀ)) of the 2×n tip Jacobian (eq. 5.16) [m²].
 
-        w = σ₁σ₂, by :func:`~toolkit.kinematics.manipulability.planar_manipulability` on
-        both paths (the compiled kernel repeats its operations): a relative error of a few ε
-        at any σ₂/σ₁, and w = 0 for n = 1 (J₁J₁ᵀ has rank 1).
+        w = σ₁σ₂, by :func:`~toolkit.kinematics.manipulability.planar_manipulability`: a
+        relative error of a few ε at any σ₂/σ₁, and w = 0 for n = 1 (J₁J₁ᵀ has rank 1).
         """
-        fused = self._compiled_manipulability
-        if fused is not None:
-            return fused[0]
         return tip_manipulability(self.tip_jacobian)
 
     @state_property
@@ -451,11 +375,8 @@ class Configuration:
 
         Unlike w, the weights W = adj(J₁J₁ᵀ)J₁/w divide by w: they come from the Gram
         matrix where w > 10⁻⁶ (a + c) (σ₂/σ₁ ≳ 10⁻⁶) and from the SVD below
-        (:func:`~toolkit.kinematics.manipulability.tip_gram`), on both paths.
+        (:func:`~toolkit.kinematics.manipulability.tip_gram`).
         """
-        fused = self._compiled_manipulability
-        if fused is not None and fused[1] is not None:
-            return fused[1]
         gram = self._tip_gram
         svd = None if gram is not None else self._tip_singular_values
         weights = manipulability_weights(self.tip_jacobian, gram, svd)

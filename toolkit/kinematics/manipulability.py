@@ -2,11 +2,11 @@ r"""Yoshikawa's manipulability w = sqrt(det(J₁J₁ᵀ)) of a 2×n tip Jacobian
 
 Eq. (5.16) of the thesis. :func:`planar_manipulability` is the one implementation of w of
 a planar (2-row) Jacobian:
-:attr:`~toolkit.kinematics.configuration.Configuration.manipulability` (numpy path), the
-compiled kernel ``revolute_manipulability`` (the same operations in the same
-order, so both paths give the same bits from the same J₁), the batch
+:attr:`~toolkit.kinematics.configuration.Configuration.manipulability`, the batch
 (:func:`~toolkit.analysis.planar_singular_values`), the measures of
-:mod:`toolkit.analysis.measures` for position rows and the potential p = −w all read it.
+:mod:`toolkit.analysis.measures` for position rows and the potential p = −w all read it,
+and the fused control step (:mod:`toolkit.compiled.fused`) repeats its operations in the
+same order, so every one gives the same bits from the same J₁.
 
 The gradient needs more than w: the Gram matrix of J₁ (:func:`tip_gram`), the weights W
 with ∂w/∂q_k = Σ W ⊙ ∂J₁/∂q_k (:func:`manipulability_weights`), and that contraction in
@@ -75,8 +75,8 @@ def planar_manipulability(J: np.ndarray) -> np.ndarray:
     err by about ε σ₁/σ₂ relative; ac − b² by ε (σ₁/σ₂)².
 
     The terms are summed in order of the pairs (0, 1), (0, 2), …, (n−2, n−1), one after
-    the other, so ``_step_kernels.revolute_manipulability`` repeats the
-    computation bit for bit (it is compiled with ``-ffp-contract=off``).
+    the other, so the fused step (:mod:`toolkit.compiled.fused`) repeats the computation
+    bit for bit (it is compiled with ``-ffp-contract=off``).
 
     Args:
         J: (..., 2, n) Jacobians, entries below 1e290 in magnitude [m/rad].

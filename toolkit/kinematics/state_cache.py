@@ -13,7 +13,7 @@ from typing import TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from toolkit import arrays, compiled
+from toolkit import arrays
 from toolkit.errors import ConfigurationError
 
 _T = TypeVar("_T")
@@ -85,13 +85,6 @@ def state_vector(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray:
     """
     if values is None:
         return np.zeros(n)
-    kernels = compiled.kernels()
-    if kernels is not None:
-        # A native float64 vector of n finite entries within the bound, copied in one call;
-        # anything else (another dtype, byte order, a list) is None and converted below.
-        copy = kernels.checked_copy(values, n, MAX_STATE)
-        if copy is not None:
-            return copy
     array = arrays.vector(
         values, what, copy=True, error=ConfigurationError, expected=f"{n} numbers"
     )

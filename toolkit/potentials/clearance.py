@@ -28,7 +28,6 @@ from typing import TYPE_CHECKING, Literal, Protocol
 
 import numpy as np
 
-from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
 from toolkit.watched import Watched
@@ -119,16 +118,15 @@ class ClearancePotential(Watched):
         """Active pairs with d <= 0 (touching or overlapping), self pairs included."""
         active = self._active(state)
         scene = state.scene
-        if compiled.kernels() is not None:
-            near = state.near_distances(self.influence)
-            touching_rows = near.row_distance <= 0.0
-            touching = bool(
-                np.any(touching_rows & active[near.rows % max(active.size, 1)])
-                if active.size
-                else False
-            )
-            if not touching and not np.any(near.self_row_distance <= 0.0):
-                return ()
+        # the pairs within d₀ (read for the gradient anyway) tell whether any touches; only
+        # then is every pair read, for the names
+        near = state.near_distances(self.influence)
+        touching_rows = near.row_distance <= 0.0
+        touching = active.size > 0 and bool(
+            np.any(touching_rows & active[near.rows % max(active.size, 1)])
+        )
+        if not touching and not np.any(near.self_row_distance <= 0.0):
+            return ()
         distances = state.distances
         touching_pairs = (distances.distance <= 0.0) & active[None, :]
         found = [
@@ -161,42 +159,25 @@ class ClearancePotential(Watched):
         An active obstacle pair acts closer than d₀; a self pair closer than d₀ and than its
         distance with every joint at zero (:attr:`CollisionScene.self_rest_distances
         <toolkit.collision.scene.CollisionScene.self_rest_distances>`), which is then its own
-        influence distance. On the compiled path from :meth:`Configuration.near_distances`
-        (witness points of the near pairs only), otherwise from every pair's
-        :attr:`Configuration.distances`.
+        influence distance. From :meth:`Configuration.near_distances
+        <toolkit.kinematics.Configuration.near_distances>`: the witness points and gradients
+        of the pairs within d₀ only.
         """
         active = self._active(state)
         scene = state.scene
         n = state.model.dof
-        if compiled.kernels() is not None:
-            near = state.near_distances(self.influence)
-            if scene is not None and scene.self_contact:
-                keep_self_distances(state, near)
-            keep = active[near.rows % active.size] if active.size else np.zeros(0, dtype=bool)
-            d, gradient = near.row_distance[keep], near.gradient[keep]
-            influence = np.full(d.size, self.influence)
-            if near.self_rows.size:
-                reach = np.minimum(self.influence, scene.self_rest_distances[near.self_rows])  # type: ignore[union-attr]
-                acting = near.self_row_distance < reach
-                d = np.concatenate([d, near.self_row_distance[acting]])
-                gradient = np.vstack([gradient.reshape(-1, n), near.self_gradient[acting]])
-                influence = np.concatenate([influence, reach[acting]])
-            return d, gradient, influence
-        distances = state.distances
-        d = distances.distance[:, active]
-        gradient = distances.gradient[:, active]
-        near_pairs = d < self.influence
-        d, gradient = d[near_pairs], gradient[near_pairs]
+        near = state.near_distances(self.influence)
+        if scene is not None and scene.self_contact:
+            keep_self_distances(state, near)
+        keep = active[near.rows % active.size] if active.size else np.zeros(0, dtype=bool)
+        d, gradient = near.row_distance[keep], near.gradient[keep]
         influence = np.full(d.size, self.influence)
-        mine = distances.self_contact
-        if mine is not None and scene is not None:
-            keep_self_distances(state, _SelfOnly(mine.distance))
-            reach = np.minimum(self.influence, scene.self_rest_distances)
-            acting = mine.distance < reach
-            if acting.any():
-                d = np.concatenate([d, mine.distance[acting]])
-                gradient = np.vstack([gradient.reshape(-1, n), mine.gradient[acting]])
-                influence = np.concatenate([influence, reach[acting]])
+        if near.self_rows.size:
+            reach = np.minimum(self.influence, scene.self_rest_distances[near.self_rows])  # type: ignore[union-attr]
+            acting = near.self_row_distance < reach
+            d = np.concatenate([d, near.self_row_distance[acting]])
+            gradient = np.vstack([gradient.reshape(-1, n), near.self_gradient[acting]])
+            influence = np.concatenate([influence, reach[acting]])
         return d, gradient, influence
 
     def value(self, state: Configuration) -> float:

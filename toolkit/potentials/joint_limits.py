@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import numpy.typing as npt
 
-from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.potentials.base import Violation, as_floats, require_domain, require_gain
 from toolkit.watched import Watched
@@ -80,11 +79,6 @@ class JointLimitPotential(Watched):
 
     def gradient(self, state: Configuration) -> np.ndarray:
         """∂P_J/∂θ_i = 2 k_J θ_i (θ_max² − θ_i²)⁻² [J/rad]."""
-        kernels = compiled.kernels()
-        if kernels is not None and self.q_max.size == state.q.size:
-            inside, gradient = kernels.joint_limit_gradient(state.q, self.q_max, self.gain)
-            if inside:
-                return gradient
         require_domain(self, state)
         q = state.q
         finite = self._finite

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import numpy.typing as npt
 
-from toolkit import arrays, compiled
+from toolkit import arrays
 from toolkit.errors import InputError
 from toolkit.obstacles.shapes import Circle, Obstacle, Rectangle
 from toolkit.potentials.base import Violation, require_domain, require_gain
@@ -58,7 +58,7 @@ def contour(obstacle: Rectangle | Circle, point: np.ndarray) -> tuple[float, np.
 
 
 def _rows(values: list[npt.ArrayLike], width: int, what: str) -> np.ndarray:
-    """(k, ``width``) float64 rows of the obstacles' numbers, native order (the kernels read them).
+    """(k, ``width``) float64 rows of the obstacles' numbers.
 
     Raises:
         InputError: Entries that are not real numbers.
@@ -112,10 +112,6 @@ class ThesisObstaclePotential(Watched):
         # Circles: centre c and 1 / r².
         self._circle_centers = _rows([o.center for o in discs], 2, "circle centres")
         self._inverse_r2 = _rows([1.0 / o.radius**2 for o in discs], 1, "radii").reshape(-1)
-        #: The compiled kernel's view: (r₀₀, r₀₁, r₁₀, r₁₁) per rectangle.
-        self._rotations = np.ascontiguousarray(
-            np.column_stack([self._r00, self._r01, self._r10, self._r11]).reshape(-1, 4)
-        )
 
     def contour_constants(self) -> tuple[tuple[float, ...], ...]:
         """The constants of each C_o (5.15), one row per active obstacle in order.
@@ -126,11 +122,13 @@ class ThesisObstaclePotential(Watched):
         """
         rows: list[tuple[float, ...]] = [()] * len(self.obstacles)
         for r, column in enumerate(self._rectangles.tolist()):
-            rotation = self._rotations[r].tolist()
             rows[column] = (
                 0.0,
                 *self._rectangle_centers[r].tolist(),
-                *rotation,
+                float(self._r00[r]),
+                float(self._r01[r]),
+                float(self._r10[r]),
+                float(self._r11[r]),
                 *self._inverse_half[r].tolist(),
             )
         for c, column in enumerate(self._circles.tolist()):
@@ -191,23 +189,8 @@ class ThesisObstaclePotential(Watched):
 
     def _contours(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """C_o(p_i) (n, O) and ∂C_o/∂p (n, O, 2), once per state."""
-        return state.cached((id(self), "contours"), lambda: self._compute(state.midpoint_positions))
-
-    def _compute(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_evaluate`, by ``_step_kernels.thesis_contours``."""
-        kernels = compiled.kernels()
-        if kernels is None:
-            return self._evaluate(points)
-        return kernels.thesis_contours(
-            points,
-            self._rectangle_centers,
-            self._rotations,
-            self._inverse_half,
-            self._rectangles,
-            self._circle_centers,
-            self._inverse_r2,
-            self._circles,
-            len(self.obstacles),
+        return state.cached(
+            (id(self), "contours"), lambda: self._evaluate(state.midpoint_positions)
         )
 
     def contours(self, state: Configuration) -> np.ndarray:
@@ -237,26 +220,7 @@ class ThesisObstaclePotential(Watched):
         return self.gain * float(np.sum(1.0 / (self.contours(state) - 1.0)))
 
     def gradient(self, state: Configuration) -> np.ndarray:
-        """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} [J/rad].
-
-        On the compiled path by ``_step_kernels.thesis_gradient``, which also checks the
-        domain (every C_o > 1); outside it the reference below raises.
-        """
-        kernels = compiled.kernels()
-        if kernels is not None and self.obstacles:
-            values, gradients = self._contours(state)
-            v, w = state.planar_joint_motion
-            inside, gradient = kernels.thesis_gradient(
-                values,
-                gradients,
-                self.gain,
-                v,
-                w,
-                state.midpoint_positions,
-                state.midpoint_joints,
-            )
-            if inside:
-                return gradient
+        """∂P_o/∂θ = −k_o Σ (C_o − 1)⁻² ∇C_oᵀ J_{p_i} [J/rad], eq. (5.12)."""
         require_domain(self, state)
         values, gradients = self._contours(state)
         if values.size == 0:

@@ -142,9 +142,13 @@ class TaskPriorityController(Watched):
             if step is not None:
                 x = step.evaluate(t, q, qd)
                 if x is not None:
-                    self.last_solution = None
+                    self._fused_evaluation(t, x)
                     return x
         return self.solve(t, q, qd).x
+
+    def _fused_evaluation(self, t: float, x: np.ndarray) -> None:
+        """After the fused step gave x at time t: no record of the levels is kept."""
+        self.last_solution = None
 
     @property
     def fused_reason(self) -> str:

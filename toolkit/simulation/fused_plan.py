@@ -16,7 +16,13 @@ none. The step covers the thesis's stack:
   at acceleration level;
 - the exact :class:`~toolkit.solver.PrioritySolver` with the SVD pseudoinverse, or a damped
   one on the first level;
-- an arm of revolute joints at either level, with or without gravity.
+- an arm of revolute joints at either level, with or without gravity;
+- or, for the :class:`~toolkit.simulation.hqp_controller.HierarchicalController` at velocity
+  level, the tip task and optionally one potential task of those potentials below the
+  constraints' level (a :class:`~toolkit.tasks.ClearanceConstraint`, with the scene's
+  self pairs, and :class:`~toolkit.tasks.JointBounds` without torque limits): the step
+  takes the levels' least-squares steps where no row binds, and the Python implementation
+  solves the QP where one does.
 
 :class:`FusedPlan` keeps a controller's step for the objects and constants it was read
 from, and makes it again when they change.
@@ -43,8 +49,12 @@ from toolkit.potentials.dissipation import Dissipation
 from toolkit.potentials.joint_limits import JointLimitPotential
 from toolkit.potentials.manipulability import ManipulabilityPotential
 from toolkit.potentials.thesis_obstacle import ThesisObstaclePotential
+from toolkit.solver.hqp import HierarchicalQP
 from toolkit.solver.priority import PrioritySolver, closed_form_damping
 from toolkit.solver.pseudoinverse import CLOSED_FORM_CONDITION, PseudoInverse
+from toolkit.solver.rows import MAX_ENTRY
+from toolkit.tasks.clearance_constraint import ClearanceConstraint
+from toolkit.tasks.joint_bounds import JointBounds
 from toolkit.tasks.potential_task import PotentialTask
 from toolkit.tasks.tip_position import TipPositionTask
 from toolkit.trajectories.straight_line import StraightLine
@@ -53,6 +63,7 @@ from toolkit.watched import generation
 
 if TYPE_CHECKING:
     from toolkit.simulation.controller import TaskPriorityController
+    from toolkit.simulation.hqp_controller import HierarchicalController
 
 
 def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
@@ -62,28 +73,46 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
         ``(spec, "")`` where the fused step computes what the controller computes, or
         ``((), reason)``: "the solver is chiaverini" and the like.
     """
-    from toolkit.simulation.controller import TaskPriorityController  # it imports this module
+    # they import this module
+    from toolkit.simulation.controller import TaskPriorityController
+    from toolkit.simulation.hqp_controller import HierarchicalController
 
-    if type(controller) is not TaskPriorityController:
-        return (), f"{type(controller).__name__} is not the task-priority controller"
-    model = controller.model
-    solver = controller.solver
-    if type(solver) is not PrioritySolver or solver.strategy != "exact":
-        return (), "the solver is not the exact priority solver"
-    if type(solver.inverse) is not PseudoInverse:
-        return (), "the null-space levels are not inverted by the SVD pseudoinverse"
-    first = solver.first_inverse
-    damping = closed_form_damping(first)
-    if damping is None:
-        return (), f"the first level is inverted by {type(first).__name__}"
-    rcond, epsilon, max_damping = damping
+    hqp: tuple[object, ...] | None = None
     tasks = controller.tasks
-    if len(tasks) != 2 or type(tasks[0]) is not TipPositionTask:
-        return (), "the stack is not the tip task and one potential task"
-    tip, potentials = tasks
-    if type(potentials) is not PotentialTask:
-        return (), "the second task is not a potential task"
+    tip: object
+    potentials: object
+    if type(controller) is HierarchicalController:
+        assert isinstance(controller, HierarchicalController)
+        hqp, reason = _hqp_payload(controller)
+        if reason:
+            return (), reason
+        rcond, epsilon, max_damping = controller.hqp.rcond, -1.0, 0.0
+        if not tasks or type(tasks[0]) is not TipPositionTask or len(tasks) > 2:
+            return (), "the HQP's tasks are not the tip task and at most one potential task"
+        tip = tasks[0]
+        potentials = tasks[1] if len(tasks) == 2 else PotentialTask([])
+        if type(potentials) is not PotentialTask:
+            return (), "the HQP's second task is not a potential task"
+    elif type(controller) is not TaskPriorityController:
+        return (), f"{type(controller).__name__} is not the task-priority controller"
+    else:
+        solver = controller.solver
+        if type(solver) is not PrioritySolver or solver.strategy != "exact":
+            return (), "the solver is not the exact priority solver"
+        if type(solver.inverse) is not PseudoInverse:
+            return (), "the null-space levels are not inverted by the SVD pseudoinverse"
+        first = solver.first_inverse
+        damping = closed_form_damping(first)
+        if damping is None:
+            return (), f"the first level is inverted by {type(first).__name__}"
+        rcond, epsilon, max_damping = damping
+        if len(tasks) != 2 or type(tasks[0]) is not TipPositionTask:
+            return (), "the stack is not the tip task and one potential task"
+        tip, potentials = tasks
+        if type(potentials) is not PotentialTask:
+            return (), "the second task is not a potential task"
     assert isinstance(tip, TipPositionTask) and isinstance(potentials, PotentialTask)
+    model = controller.model
     pinocchio_model = model.model
     if pinocchio_model.nq != pinocchio_model.nv or not all(
         kind == "revolute" for kind in model.chain.joint_types
@@ -100,7 +129,7 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
         elif type(potential) is ThesisObstaclePotential:
             terms.append((THESIS, float(potential.gain), _thesis_payload(controller, potential)))
         elif type(potential) is ClearancePotential:
-            payload, reason = _clearance_payload(controller, potential)
+            payload, reason = _clearance_payload(controller, potential.influence)
             if reason:
                 return (), reason
             terms.append((CLEARANCE, float(potential.gain), payload))
@@ -117,7 +146,7 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
         start, end = path.start.tolist(), path.end.tolist()
         line = (*start, *end, float(path.duration), float(LAWS[path.profile]), TRAPEZOID_RAMP)
     plane = model.plane
-    spec = (
+    spec: tuple[object, ...] = (
         0 if controller.level == "velocity" else 1,
         int(model.tip_frame_id),
         np.asarray(plane.basis, dtype=float).reshape(-1).tolist(),
@@ -131,7 +160,51 @@ def plan(controller: TaskPriorityController) -> tuple[tuple[object, ...], str]:
         (float(rcond), float(epsilon), float(max_damping), CLOSED_FORM_CONDITION),
         float(MAX_STATE),
     )
+    if hqp is not None:
+        spec += (hqp,)
     return spec, ""
+
+
+def _hqp_payload(controller: HierarchicalController) -> tuple[tuple[object, ...], str]:
+    """The HQP's payload (``hqp_payload`` of ``fused_step.cpp``) and ``""``, or why not.
+
+    (tolerance, MAX_ENTRY, whether a posture task follows the tip task, the clearance
+    constraint: None or (γ, d_s, the clearance payload with d₀ = watch), the joint bounds:
+    None or (q_min, q_max, γ_q, q̇_max or None)).
+    """
+    solver = controller.hqp
+    if type(solver) is not HierarchicalQP:
+        return (), f"the HQP solver is a {type(solver).__name__}"
+    if controller.level != "velocity":
+        return (), "the HQP's step is fused at velocity level only (its acceleration rows are not)"
+    if not solver.rcond < 1.0 / CLOSED_FORM_CONDITION:
+        return (), "the HQP's rank tolerance is not below the closed form's conditioning"
+    clearance: tuple[object, ...] | None = None
+    bounds: tuple[object, ...] | None = None
+    n = controller.model.dof
+    for constraint in controller.constraints:
+        if type(constraint) is ClearanceConstraint and clearance is None:
+            payload, reason = _clearance_payload(controller, constraint.watch)
+            if reason:
+                return (), reason
+            clearance = (float(constraint.gamma), float(constraint.d_safe), payload)
+        elif type(constraint) is JointBounds and constraint.torque_limit is not None:
+            return (), "the HQP's joint bounds have torque limits (not in the fused step)"
+        elif type(constraint) is JointBounds and bounds is None and constraint.lower.size == n:
+            speed = constraint.velocity_limit
+            bounds = (
+                constraint.lower.tolist(),
+                constraint.upper.tolist(),
+                float(constraint.gamma),
+                None if speed is None else speed.tolist(),
+            )
+        else:
+            return (), (
+                f"the HQP's constraint {type(constraint).__name__} is not in the fused step "
+                "(one clearance constraint and one joint bounds are)"
+            )
+    posture = len(controller.tasks) == 2
+    return (float(solver.tolerance), MAX_ENTRY, posture, clearance, bounds), ""
 
 
 def _thesis_payload(
@@ -149,9 +222,12 @@ def _thesis_payload(
 
 
 def _clearance_payload(
-    controller: TaskPriorityController, potential: ClearancePotential
+    controller: TaskPriorityController, influence: float
 ) -> tuple[tuple[object, ...], str]:
     """The payload of a clearance term (``CLEARANCE``) and ``""``, or ``()`` and why not.
+
+    ``influence`` is d₀ of the clearance potential, or the watch distance of the clearance
+    constraint (its pairs are those within it).
 
     (the scene's geometry model, geometry data of the step's own with the scene's distance
     requests, d₀, and per (link, active obstacle) pair, link-major: its collision pair, the
@@ -165,15 +241,15 @@ def _clearance_payload(
     """
     scene = controller.state.scene
     if scene is None:
-        return (), "the clearance potential has no collision scene"
-    if scene.cutoff is not None and scene.cutoff < potential.influence:
+        return (), "the clearance potential or constraint has no collision scene"
+    if scene.cutoff is not None and scene.cutoff < influence:
         return (), "the scene's broad-phase cutoff is below the clearance influence distance"
     geometry = scene.geometry_model
     pairs = tuple(tuple(float(v) for v in row) for row in scene.obstacle_pair_bounds())
     payload: tuple[object, ...] = (
         geometry,
         scene.make_geometry_data(),
-        float(potential.influence),
+        float(influence),
         pairs,
     )
     if scene.self_contact and len(scene.self_pairs):
@@ -197,6 +273,18 @@ def _key(controller: TaskPriorityController) -> tuple[list[object], tuple[object
     objects: list[object] = [state, controller.tasks, solver, scene]
     objects += [getattr(solver, "inverse", None), getattr(solver, "first_inverse", None)]
     numbers: list[object] = [controller.level, getattr(solver, "strategy", None)]
+    hqp = getattr(controller, "hqp", None)
+    if hqp is not None:  # the HierarchicalController's solver and constraints
+        constraints = getattr(controller, "constraints", ())
+        objects += [hqp, constraints, *constraints]
+        numbers += [getattr(hqp, "rcond", None), getattr(hqp, "tolerance", None)]
+        for constraint in constraints:
+            values = getattr(constraint, "__dict__", {})
+            for name in ("d_safe", "gamma", "watch", "dt"):
+                numbers.append(values.get(name))
+            for name in ("lower", "upper", "velocity_limit", "torque_limit"):
+                array = values.get(name)
+                numbers.append(array.tobytes() if isinstance(array, np.ndarray) else array)
     if scene is not None:
         numbers += [scene.cutoff, scene.self_contact]
     for task in controller.tasks:

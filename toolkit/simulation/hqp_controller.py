@@ -8,7 +8,9 @@ without breaking a constraint the tip level's slack absorbs it — the constrain
 tip is relaxed, and :attr:`HierarchicalController.last_hqp` says by how much.
 
 Same interface as :class:`~toolkit.simulation.controller.TaskPriorityController`
-(``solve``, ``evaluate``, ``state``, ``level``), so the simulator does not change.
+(``solve``, ``evaluate``, ``state``, ``level``), so the simulator does not change. At velocity
+level, ``evaluate`` takes the fused step (:mod:`toolkit.simulation.fused_plan`) where none of
+the constraints' rows binds: the levels' least-squares steps in closed form, no QP.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ class HierarchicalController(TaskPriorityController):
         scene: Obstacles for true distances.
     """
 
+    _watched = TaskPriorityController._watched | {"constraints", "hqp"}
+
     def __init__(
         self,
         model: PlanarModel,
@@ -62,8 +66,35 @@ class HierarchicalController(TaskPriorityController):
                 raise InputError(f"{constraint!r} is not a constraint (no velocity_rows ...)")
         self.constraints = tuple(constraints)
         self.hqp = hqp or HierarchicalQP()
-        #: The HQP's record of the last :meth:`solve` (None before the first).
-        self.last_hqp: HQPSolution | None = None
+        self._last_hqp: HQPSolution | None = None
+        #: (t, x) of the last evaluation by the fused step, whose record is not made yet.
+        self._fused_command: tuple[float, np.ndarray] | None = None
+
+    @property
+    def last_hqp(self) -> HQPSolution | None:
+        """The HQP's record of the last evaluation (None before the first).
+
+        After :meth:`solve`, its record. After an :meth:`evaluate` by the fused step (which
+        takes only the least-squares steps, where no row binds: no QP), the record of that
+        command at the same state, made when first asked for: the levels of :meth:`levels`
+        and x, with no QP solved, as :meth:`solve` records it there.
+        """
+        if self._fused_command is not None:
+            t, x = self._fused_command
+            self._fused_command = None
+            self._last_hqp = HQPSolution(x, tuple(self.levels(t)))
+        return self._last_hqp
+
+    @last_hqp.setter
+    def last_hqp(self, solution: HQPSolution | None) -> None:
+        self._fused_command = None
+        self._last_hqp = solution
+
+    def _fused_evaluation(self, t: float, x: np.ndarray) -> None:
+        """After the fused step: its record is made from (t, x) when asked for."""
+        super()._fused_evaluation(t, x)
+        self._last_hqp = None
+        self._fused_command = (t, x)
 
     def levels(self, t: float) -> list[TaskRows]:
         """The HQP levels at the current state and time t.

@@ -54,6 +54,7 @@ from toolkit.solver.qp_backends import (
     backend,
 )
 from toolkit.solver.rows import MAX_ENTRY, TaskRows
+from toolkit.watched import Watched
 
 #: The smallest positive normal float (np.finfo is slow to ask on every call).
 _TINY = float(np.finfo(float).tiny)
@@ -140,7 +141,7 @@ class HQPSolution:
         )
 
 
-class HierarchicalQP:
+class HierarchicalQP(Watched):
     """Solve levels (:class:`~toolkit.solver.rows.TaskRows`) in strict priority order.
 
     Args:
@@ -162,6 +163,9 @@ class HierarchicalQP:
             up to its soft weight, and about a third of its active sets on random stacks are
             not the optimum's), the level QPs solve the stack. None: the level QPs only.
     """
+
+    #: What the fused step reads (:mod:`toolkit.simulation.fused_plan`).
+    _watched = frozenset({"rcond", "tolerance"})
 
     def __init__(
         self,

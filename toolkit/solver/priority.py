@@ -30,15 +30,9 @@ from typing import Literal
 
 import numpy as np
 
-from toolkit import compiled, linalg
+from toolkit import linalg
 from toolkit.errors import InputError
-from toolkit.solver.pseudoinverse import (
-    CLOSED_FORM_CONDITION,
-    DampedPseudoInverse,
-    Inversion,
-    Inverter,
-    PseudoInverse,
-)
+from toolkit.solver.pseudoinverse import DampedPseudoInverse, Inversion, Inverter, PseudoInverse
 from toolkit.solver.rows import TaskRows
 from toolkit.watched import Watched
 
@@ -118,9 +112,6 @@ class PrioritySolver(Watched):
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise InputError(f"n must be a whole number >= 1, got {n!r}")
         rows = [_rows(level, index, n) for index, level in enumerate(levels)]
-        fused = self._fused(rows, levels, n)
-        if fused is not None:
-            return fused
         x = np.zeros(n)
         projector: np.ndarray | None = None  # None: the identity, before any level
         orthogonal = (
@@ -168,60 +159,14 @@ class PrioritySolver(Watched):
             projector = np.eye(n)
         return PrioritySolution(x, tuple(levels), tuple(inversions), projector)
 
-    def _fused(
-        self,
-        rows: list[tuple[np.ndarray, np.ndarray]],
-        levels: Sequence[TaskRows],
-        n: int,
-    ) -> PrioritySolution | None:
-        """The compiled two-level solve (``_step_kernels.two_level_exact``).
-
-        For the stack of the thesis: a 2×n first level, then J₂ = I (4.18), exact
-        strategy, an exact or damped pseudoinverse first. ``None`` (the reference loop solves
-        it) for any other stack, on the numpy reference path, or where the kernel reports
-        that the reference takes another branch (near-singular, damped, non-finite).
-        ``rows`` are the levels' (J, b), checked by :meth:`solve`.
-        """
-        if self.strategy != "exact" or len(rows) != 2:
-            return None
-        (J, b1), (J2, b2) = rows
-        if not (
-            J.shape == (2, n)
-            and b1.shape == (2,)
-            and b2.shape == (n,)
-            and J2.shape == (n, n)
-            and _is_identity(J2)
-            and type(self.inverse) is PseudoInverse
-        ):
-            return None
-        inverter = self.first_inverse
-        damping = closed_form_damping(inverter)
-        if damping is None:
-            return None
-        rcond, epsilon, max_damping = damping
-        kernels = compiled.kernels()
-        if kernels is None:
-            return None
-        status, x, inverse, s1, s2, projector, rank = kernels.two_level_exact(
-            J, b1, b2, rcond, epsilon, max_damping, CLOSED_FORM_CONDITION
-        )
-        if status != kernels.SOLVED:
-            return None
-        sigma = np.zeros(n)
-        sigma[:rank] = 1.0
-        inversions = (
-            Inversion(inverse, np.array([s1, s2]), 0.0, 2),
-            Inversion(projector, sigma, 0.0, rank),
-        )
-        return PrioritySolution(x, tuple(levels), inversions, np.zeros((n, n)))
-
 
 def closed_form_damping(inverter: Inverter) -> tuple[float, float, float] | None:
-    """(rcond, ε, λ_max) of a first level's inverter for the closed-form two-level solve.
+    """(rcond, ε, λ_max) of a first level's inverter, for the fused step's two-level solve.
 
+    The fused control step solves (4.17) with J₂ = I (4.18) in closed form:
     ``(rcond, -1, 0)`` for the SVD pseudoinverse (no damping), ``(rcond, ε, λ_max)`` of a
     :class:`~toolkit.solver.pseudoinverse.DampedPseudoInverse`; None for another inverter,
-    which the closed form (the kernel's and the fused step's) does not reproduce.
+    which that closed form does not reproduce.
     """
     if type(inverter) is PseudoInverse:
         return inverter.rcond, -1.0, 0.0

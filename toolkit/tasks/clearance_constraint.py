@@ -37,10 +37,8 @@ q̈ = 0) and ρ = nᵀ(b_j − b_i),
 - an end cap against the other link's side (or two parallel sides, one-sided):
   κ = nᵀA + 2ω (R₉₀n)ᵀV − ω²ρ, ω the angular velocity of the link whose side it is.
 
-On the compiled path the watched pairs come from
-:meth:`~toolkit.kinematics.Configuration.near_distances` (the pairs within ``watch`` only,
-with their witness points), on the reference path from every pair's
-:attr:`Configuration.distances`.
+The watched pairs come from :meth:`~toolkit.kinematics.Configuration.near_distances` (the
+pairs within ``watch`` only, with their witness points).
 """
 
 from __future__ import annotations
@@ -50,12 +48,13 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from toolkit import arrays, compiled
+from toolkit import arrays
 from toolkit.errors import InputError
 from toolkit.kinematics.spatial import cross
 from toolkit.obstacles.shapes import Circle, Obstacle
 from toolkit.potentials.clearance import keep_self_distances
 from toolkit.tasks.checks import non_negative
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.collision.scene import CollisionScene
@@ -71,7 +70,7 @@ _AT_END = 1e-7
 _OWNER = "clearance constraint"
 
 
-class ClearanceConstraint:
+class ClearanceConstraint(Watched):
     """d ≥ d_s for every link and every active obstacle within ``watch``.
 
     Args:
@@ -82,6 +81,9 @@ class ClearanceConstraint:
         watch: Pairs farther apart than this give no row [m] (must exceed d_s).
         name: Constraint name.
     """
+
+    #: What the fused step reads (:mod:`toolkit.simulation.fused_plan`).
+    _watched = frozenset({"d_safe", "gamma", "watch"})
 
     def __init__(
         self,
@@ -122,68 +124,41 @@ class ClearanceConstraint:
 
     def _pairs(self, state: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """Indices (link, obstacle) of the watched pairs with an active obstacle."""
-        return self._watched(state).pairs
+        return self._watched_pairs(state).pairs
 
-    def _watched(self, state: Configuration) -> _Watched:
+    def _watched_pairs(self, state: Configuration) -> _Watched:
         """The watched pairs, obstacles then self pairs, with what their rows need.
 
-        On the compiled path from :meth:`Configuration.near_distances` (the pairs within
-        ``watch`` only, as the clearance potential reads them), otherwise from every pair's
-        :attr:`Configuration.distances` (the reference). Obstacle pairs link-major.
+        From :meth:`Configuration.near_distances
+        <toolkit.kinematics.Configuration.near_distances>`: the pairs within ``watch`` only,
+        with their witness points, as the clearance potential reads them. Obstacle pairs
+        link-major.
         """
         scene = _scene(state)
         active = self._active_mask(scene)
         rest = scene.self_rest_distances
-        if compiled.kernels() is not None:
-            near = state.near_distances(self.watch)
-            count = len(scene.obstacles)
-            keep = active[near.rows % count] if count else np.zeros(0, dtype=bool)
-            links, obstacles = np.divmod(near.rows[keep], max(count, 1))
-            if near.row_geometry is None:  # pragma: no cover - near() always reads them
-                raise InputError("the near pairs carry no witness points")
-            normals, link_points, obstacle_points = (part[keep] for part in near.row_geometry)
-            pairs = (links, obstacles)
-            d, gradient = near.row_distance[keep], near.gradient[keep]
-            if scene.self_contact:
-                keep_self_distances(state, near)
-            mine = np.zeros(0, dtype=int)
-            self_parts: tuple[np.ndarray, ...] = ()
-            if near.self_rows.size and near.self_row_geometry is not None:
-                acting = near.self_row_distance < np.minimum(self.watch, rest[near.self_rows])
-                mine = near.self_rows[acting]
-                self_parts = (
-                    near.self_row_distance[acting],
-                    near.self_gradient[acting],
-                    *(part[acting] for part in near.self_row_geometry),
-                )
-            return _Watched(
-                pairs, d, gradient, normals, link_points, obstacle_points, mine, self_parts
-            )
-        distances = state.distances
-        mask = (distances.distance < self.watch) & active[None, :]
-        links, obstacles = np.nonzero(mask)
-        own = distances.self_contact
+        near = state.near_distances(self.watch)
+        count = len(scene.obstacles)
+        keep = active[near.rows % count] if count else np.zeros(0, dtype=bool)
+        links, obstacles = np.divmod(near.rows[keep], max(count, 1))
+        if near.row_geometry is None:  # pragma: no cover - near() always reads them
+            raise InputError("the near pairs carry no witness points")
+        normals, link_points, obstacle_points = (part[keep] for part in near.row_geometry)
+        d, gradient = near.row_distance[keep], near.gradient[keep]
+        if scene.self_contact:
+            keep_self_distances(state, near)
         mine = np.zeros(0, dtype=int)
-        self_parts = ()
-        if own is not None:
-            keep_self_distances(state, _SelfDistance(own.distance))
-            mine = np.flatnonzero(own.distance < np.minimum(self.watch, rest))
+        self_parts: tuple[np.ndarray, ...] = ()
+        if near.self_rows.size and near.self_row_geometry is not None:
+            acting = near.self_row_distance < np.minimum(self.watch, rest[near.self_rows])
+            mine = near.self_rows[acting]
             self_parts = (
-                own.distance[mine],
-                own.gradient[mine],
-                own.normals[mine],
-                own.first_points[mine],
-                own.second_points[mine],
+                near.self_row_distance[acting],
+                near.self_gradient[acting],
+                *(part[acting] for part in near.self_row_geometry),
             )
         return _Watched(
-            (links, obstacles),
-            distances.distance[links, obstacles],
-            distances.gradient[links, obstacles],
-            distances.normals[links, obstacles],
-            distances.link_points[links, obstacles],
-            distances.obstacle_points[links, obstacles],
-            mine,
-            self_parts,
+            (links, obstacles), d, gradient, normals, link_points, obstacle_points, mine, self_parts
         )
 
     def self_rows(self, state: Configuration) -> np.ndarray:
@@ -194,11 +169,11 @@ class ClearanceConstraint:
         <toolkit.collision.scene.CollisionScene.self_rest_distances>`): links two apart on
         a straight chain sit at that distance, and a row for them would only load the QP.
         """
-        return self._watched(state).self_rows
+        return self._watched_pairs(state).self_rows
 
     def velocity_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
         """−∂d/∂q q̇ ≤ γ(d − d_s), one row per watched pair (obstacle pairs, then self pairs)."""
-        watched = self._watched(state)
+        watched = self._watched_pairs(state)
         d, gradient = watched.distance, watched.gradient
         if watched.self_rows.size:
             gradient = np.vstack([gradient, watched.self_parts[1]])
@@ -207,7 +182,7 @@ class ClearanceConstraint:
 
     def acceleration_rows(self, state: Configuration, t: float) -> tuple[np.ndarray, np.ndarray]:
         """−∂d/∂q q̈ ≤ κ + k₁ḋ + k₂(d − d_s), one row per watched pair (then self pairs)."""
-        watched = self._watched(state)
+        watched = self._watched_pairs(state)
         d, gradient = watched.distance, watched.gradient
         links, obstacles = watched.pairs
         kappa = self._curvatures(
@@ -295,21 +270,6 @@ class ClearanceConstraint:
         start, end = motion.start[links], motion.end[links]
         omega = motion.omega[links]
         points, is_point = self._obstacle_points(scene, obstacles, obstacle_points)
-        kernels = compiled.kernels()
-        if kernels is not None:
-            return kernels.clearance_curvatures(
-                n,
-                b,
-                start,
-                end,
-                motion.origin[links],
-                motion.velocity[links],
-                motion.acceleration[links],
-                omega,
-                points,
-                is_point,
-                _AT_END,
-            )
         offset = b - motion.origin[links]
         v_b = motion.velocity[links] + omega[:, None] * (offset @ _R90.T)
         # Planar links: the angular acceleration at q̈ = 0 is zero (J_ω is constant).
@@ -391,7 +351,7 @@ class ClearanceConstraint:
 
 
 class _Watched(NamedTuple):
-    """The watched pairs of one state (:meth:`ClearanceConstraint._watched`).
+    """The watched pairs of one state (:meth:`ClearanceConstraint._watched_pairs`).
 
     ``pairs`` (links, obstacles), their d, ∂d/∂q, normals and witness points (plane); the
     watched self pairs' indices and (d, ∂d/∂q, normals, points on i, points on j).
@@ -440,15 +400,6 @@ def _self_kappa(
     omega = np.where(~cap_i & cap_j, motion.omega[i], motion.omega[j])
     side = -(omega**2) * rho + 2.0 * omega * np.einsum("pi,pi->p", n @ _R90.T, V)
     return np.einsum("pi,pi->p", n, A) + np.where(cap_i & cap_j, ends, side)
-
-
-class _SelfDistance:
-    """The self pairs' distances of a state, handed to the monitor (``keep_self_distances``)."""
-
-    __slots__ = ("self_distance",)
-
-    def __init__(self, distance: np.ndarray) -> None:
-        self.self_distance = distance
 
 
 def _scene(state: Configuration) -> CollisionScene:

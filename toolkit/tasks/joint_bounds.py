@@ -23,6 +23,7 @@ import numpy.typing as npt
 
 from toolkit import arrays
 from toolkit.errors import InputError
+from toolkit.watched import Watched
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -41,7 +42,7 @@ def _limits(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray | Non
     return array
 
 
-class JointBounds:
+class JointBounds(Watched):
     """Position limits, and optionally speed and torque limits, of every joint.
 
     Args:
@@ -56,6 +57,10 @@ class JointBounds:
         k2: k₂ of the acceleration-level position barrier [1/time unit²].
         name: Constraint name.
     """
+
+    #: What the fused step reads (:mod:`toolkit.simulation.fused_plan`); the limits are
+    #: read-only arrays.
+    _watched = frozenset({"lower", "upper", "velocity_limit", "gamma", "dt"})
 
     def __init__(
         self,
@@ -93,6 +98,9 @@ class JointBounds:
         self.k1, self.k2 = float(k1), float(k2)
         self.name = name
         self._boxes: dict[int, np.ndarray] = {}
+        for limits in (self.lower, self.upper, self.velocity_limit, self.torque_limit):
+            if limits is not None:
+                limits.setflags(write=False)
 
     def _gain(self, value: float, what: str) -> float:
         value = float(value)

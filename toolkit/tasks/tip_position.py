@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from toolkit import compiled
 from toolkit.errors import InputError
 from toolkit.tasks.tracking import TrackingTask
 from toolkit.trajectories.base import Path, sample
@@ -69,26 +68,3 @@ class TipPositionTask(TrackingTask):
         Units: [m], [m per time unit], [m per time unit²].
         """
         return sample(self.trajectory, t)
-
-    def acceleration_target(self, state: Configuration, t: float) -> np.ndarray:
-        """h₁ = r̈_d − J̇₁θ̇ + c₁ė + c₂e (5.6, with r̈_d) [m per time unit²].
-
-        On the compiled path the closed loop of the reference,
-        :meth:`~toolkit.tasks.tracking.TrackingTask.acceleration_target`, is one
-        ``_step_kernels.tracking_acceleration`` call.
-        """
-        kernels = compiled.kernels()
-        if kernels is None:
-            return super().acceleration_target(state, t)
-        r, rd, rdd = self.desired(t)
-        return kernels.tracking_acceleration(
-            r,
-            rd,
-            rdd,
-            state.tip_position,
-            state.tip_jacobian,
-            state.qd,
-            state.tip_jdot_qdot,
-            self.c1,
-            self.c2,
-        )

@@ -12,7 +12,7 @@
 //                                                          p_j = p_i + d n, n from i to j)
 //
 // J_p from the world joint Jacobian: −(n·v_k + (p × n)·ω_k) for the joints k before the
-// link's joint (distance_gradients of step_kernels.c); the self pair's row is the one of p_i
+// link's joint (_point_gradients of scene.py); the self pair's row is the one of p_i
 // on link i less the one of p_j on link j (_self_gradients of scene.py). The terms are summed
 // in the reference's order: the obstacle pairs link-major, then the self pairs i-major.
 //
@@ -68,6 +68,7 @@ struct SelfPair {
 // A pair that acts, kept until the terms are summed in the reference's order.
 struct Acting {
   std::size_t key = 0;            // obstacle pairs: their position; self pairs: P_O + index
+  double d = 0.0;                 // the signed distance [m]
   double weight = 0.0;            // −η (1/d − 1/d₀ₖ)/d² [J/m]
   int joint_i = 0, joint_j = 0;   // the joints before which p_i (and p_j) move
   bool self = false;
@@ -206,6 +207,7 @@ struct Clearance {
         if (!(d < influence)) continue;
         Acting a;
         a.key = k;
+        a.d = d;
         a.weight = -gain_ * (1.0 / d - 1.0 / influence) / (d * d);
         a.joint_i = p.joint;
         const coal::Vec3s &point = result->nearest_points[0];
@@ -255,6 +257,7 @@ struct Clearance {
         if (!(d < p.reach)) continue;
         Acting act;
         act.key = pairs.size() + static_cast<std::size_t>(index);
+        act.d = d;
         act.weight = -gain_ * (1.0 / d - 1.0 / p.reach) / (d * d);
         act.self = true;
         act.joint_i = p.joint_i;
@@ -271,9 +274,10 @@ struct Clearance {
     return SOLVED;
   }
 
-  // Adds ∂P_c/∂q [J/rad] (gain η [J m²]) to `total` (n).
-  Status add_gradient(const pin::Model &model, const pin::Data &data, const Plane &plane,
-                      double gain, std::vector<double> &total) {
+  // The pairs within d₀ₖ into `acting`, in the reference's order (obstacle pairs
+  // link-major, then the self pairs), with the weights of gain η [J m²].
+  Status collect(const pin::Model &model, const pin::Data &data, const Plane &plane,
+                 double gain) {
     gain_ = gain;
     acting.clear();
     pin::updateGeometryPlacements(model, data, *geometry, *geometry_data);
@@ -301,43 +305,62 @@ struct Clearance {
       if (status != SOLVED) return status;
     }
     std::sort(acting.begin(), acting.end());
-    const int n = model.nv;
-    const auto &J = data.J;
-    for (const Acting &a : acting) {
-      // p × n, as numpy's cross.
-      const double *nm = a.normal;
-      const double *p = a.point_i;
-      const double c0 = p[1] * nm[2] - p[2] * nm[1];
-      const double c1 = p[2] * nm[0] - p[0] * nm[2];
-      const double c2 = p[0] * nm[1] - p[1] * nm[0];
-      const int top_i = a.joint_i < n ? a.joint_i : n;
-      if (!a.self) {
-        for (int j = 0; j < top_i; j++) {
-          const double linear = nm[0] * J(0, j) + nm[1] * J(1, j) + nm[2] * J(2, j);
-          const double angular = c0 * J(3, j) + c1 * J(4, j) + c2 * J(5, j);
-          total[j] += a.weight * -(linear + angular);
-        }
-        continue;
-      }
-      const double *q = a.point_j;
-      const double e0 = q[1] * nm[2] - q[2] * nm[1];
-      const double e1 = q[2] * nm[0] - q[0] * nm[2];
-      const double e2 = q[0] * nm[1] - q[1] * nm[0];
-      const int top_j = a.joint_j < n ? a.joint_j : n;
-      for (int j = 0; j < std::max(top_i, top_j); j++) {
+    return SOLVED;
+  }
+
+  // ∂d/∂q [m/rad] of one acting pair into `row` (n): −(n·v_k + (p × n)·ω_k) of the joints k
+  // before the link's joint (obstacle pairs), the row of p_i less the row of p_j (self
+  // pairs); returns how many leading entries are not zero.
+  static int pair_row(const Acting &a, const pin::Data::Matrix6x &J, int n, double *row) {
+    // p × n, as numpy's cross.
+    const double *nm = a.normal;
+    const double *p = a.point_i;
+    const double c0 = p[1] * nm[2] - p[2] * nm[1];
+    const double c1 = p[2] * nm[0] - p[0] * nm[2];
+    const double c2 = p[0] * nm[1] - p[1] * nm[0];
+    const int top_i = a.joint_i < n ? a.joint_i : n;
+    if (!a.self) {
+      for (int j = 0; j < top_i; j++) {
         const double linear = nm[0] * J(0, j) + nm[1] * J(1, j) + nm[2] * J(2, j);
-        const double lower = j < top_i ? -(linear + (c0 * J(3, j) + c1 * J(4, j) + c2 * J(5, j)))
-                                       : 0.0;
-        const double upper = j < top_j ? -(linear + (e0 * J(3, j) + e1 * J(4, j) + e2 * J(5, j)))
-                                       : 0.0;
-        total[j] += a.weight * (lower - upper);
+        const double angular = c0 * J(3, j) + c1 * J(4, j) + c2 * J(5, j);
+        row[j] = -(linear + angular);
       }
+      return top_i;
+    }
+    const double *q = a.point_j;
+    const double e0 = q[1] * nm[2] - q[2] * nm[1];
+    const double e1 = q[2] * nm[0] - q[0] * nm[2];
+    const double e2 = q[0] * nm[1] - q[1] * nm[0];
+    const int top_j = a.joint_j < n ? a.joint_j : n;
+    const int top = std::max(top_i, top_j);
+    for (int j = 0; j < top; j++) {
+      const double linear = nm[0] * J(0, j) + nm[1] * J(1, j) + nm[2] * J(2, j);
+      const double lower = j < top_i ? -(linear + (c0 * J(3, j) + c1 * J(4, j) + c2 * J(5, j)))
+                                     : 0.0;
+      const double upper = j < top_j ? -(linear + (e0 * J(3, j) + e1 * J(4, j) + e2 * J(5, j)))
+                                     : 0.0;
+      row[j] = lower - upper;
+    }
+    return top;
+  }
+
+  // Adds ∂P_c/∂q [J/rad] (gain η [J m²]) to `total` (n).
+  Status add_gradient(const pin::Model &model, const pin::Data &data, const Plane &plane,
+                      double gain, std::vector<double> &total) {
+    const Status status = collect(model, data, plane, gain);
+    if (status != SOLVED) return status;
+    const int n = model.nv;
+    row_.resize(static_cast<std::size_t>(n));
+    for (const Acting &a : acting) {
+      const int top = pair_row(a, data.J, n, row_.data());
+      for (int j = 0; j < top; j++) total[j] += a.weight * row_[j];
     }
     return SOLVED;
   }
 
  private:
   double gain_ = 1.0;
+  std::vector<double> row_;
 };
 
 }  // namespace fused

@@ -1,10 +1,10 @@
 // The joint-limit barrier's gradient ∂P_J/∂θ_i = 2 k_J θ_i (θ_max,i² − θ_i²)⁻² of eq. (5.13)
-// (toolkit/potentials/joint_limits.py), by the kernels' function (shared/step_math.h).
+// (toolkit/potentials/joint_limits.py), by joint_limit_gradient_into (step_math.h).
 #pragma once
 
 #include <vector>
 
-#include "../shared/step_math.h"
+#include "step_math.h"
 
 namespace fused {
 

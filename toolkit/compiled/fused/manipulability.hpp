@@ -1,12 +1,12 @@
 // The gradient ∂w/∂q of Yoshikawa's manipulability w = sqrt(det(J₁J₁ᵀ)) of the planar tip
-// Jacobian for a chain of revolute joints (eq. 5.16 of the thesis), by the formula the C
-// kernels share (shared/step_math.h), with w in O(n) where that is exact enough.
+// Jacobian for a chain of revolute joints (eq. 5.16 of the thesis), by the formula of
+// step_math.h, with w in O(n) where that is exact enough.
 #pragma once
 
 #include <cmath>
 #include <vector>
 
-#include "../shared/step_math.h"
+#include "step_math.h"
 #include "planar_state.hpp"
 
 namespace fused {
@@ -21,8 +21,8 @@ inline double weights_manipulability(const std::vector<double> &J, int n, double
   return planar_manipulability(J.data(), n);
 }
 
-// ∂w/∂q [m²/rad] into `gradient` (n), with `own` (n) as work space: the kernels' formula
-// (revolute_manipulability_gradient of shared/step_math.h) on w of weights_manipulability.
+// ∂w/∂q [m²/rad] into `gradient` (n), with `own` (n) as work space: the formula
+// revolute_manipulability_gradient of step_math.h on w of weights_manipulability.
 // False where the reference takes the SVD for the weights (w ≤ 10⁻⁶ (a + c), or n < 2).
 inline bool manipulability_gradient(const PlanarState &s, std::vector<double> &gradient,
                                     std::vector<double> &own) {

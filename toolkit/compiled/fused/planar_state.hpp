@@ -1,6 +1,6 @@
 // The planar state of one (q, q̇): the in-plane joint motion and the tip's position and
-// Jacobian, from Pinocchio's world joint Jacobian (toolkit/kinematics/configuration.py,
-// planar_state of step_kernels.c; eqs. 4.3, 5.2 of the thesis).
+// Jacobian, from Pinocchio's world joint Jacobian (toolkit/kinematics/configuration.py;
+// eqs. 4.3, 5.2 of the thesis).
 //
 // Planar conventions (toolkit/kinematics/planar_jacobians.py): v (2, n) and w (n,) are the
 // in-plane linear and normal angular parts of the world joint Jacobian, so the Jacobian of a

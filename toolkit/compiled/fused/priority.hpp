@@ -3,14 +3,14 @@
 //
 //   x = J₁⁺b₁ + (I − J₁⁺J₁)(b₂ − J₁⁺b₁),  J₁⁺ = J₁ᵀ(J₁J₁ᵀ)⁻¹,
 //
-// by the C kernels' function (shared/step_math.h), with the branches of PrioritySolver
+// by two_level_closed_form (step_math.h), with the branches of PrioritySolver
 // (toolkit/solver/priority.py): anything that is not this closed form is left to the
 // reference (a status other than SOLVED).
 #pragma once
 
 #include <vector>
 
-#include "../shared/step_math.h"
+#include "step_math.h"
 
 namespace fused {
 
@@ -41,7 +41,7 @@ struct PriorityWork {
 };
 
 // x (n) from J₁ (2, n, row-major), b₁ (2), b₂ (n): two_level_closed_form of
-// shared/step_math.h, the C kernels' solve, with the projector applied in O(n) for n > 2.
+// step_math.h, with the projector applied in O(n) for n > 2.
 inline Status two_level_exact(const std::vector<double> &J, const double b1[2],
                               const std::vector<double> &b2, int n, const PrioritySettings &s,
                               PriorityWork &work, double *x) {

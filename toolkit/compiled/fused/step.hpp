@@ -1,5 +1,7 @@
 // One control step of the task-priority controller, fused: the tip task (5.6 / CLIK) first,
-// the potential task (4.18 / 5.9) in its null space, solved in closed form (4.17, 5.10).
+// the potential task (4.18 / 5.9) in its null space, solved in closed form (4.17, 5.10); or,
+// for the hierarchical QP at velocity level, the same levels below the constraints' rows
+// where no row binds (hqp.hpp).
 //
 // The step the Python objects make from many calls: TaskPriorityController.solve with a
 // TipPositionTask, a PotentialTask and the exact PrioritySolver
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "clearance.hpp"
+#include "hqp.hpp"
 #include "joint_limits.hpp"
 #include "manipulability.hpp"
 #include "planar_state.hpp"
@@ -56,6 +59,8 @@ struct Step {
   std::vector<Term> terms;
   std::vector<double> dissipations;   // k_D of each D (5.14)
   PrioritySettings settings;
+  // The hierarchical QP's constraints (hqp.on: the controller is the HQP's).
+  HQP hqp;
   // Work.
   PlanarState state;
   PriorityWork work;
@@ -75,6 +80,7 @@ struct Step {
     term.assign(n, 0.0);
     own.assign(n, 0.0);
     b2.assign(n, 0.0);
+    hqp.resize(n);
   }
 
   // Σ ∂P/∂θ of the potentials, in their order [J/rad].
@@ -113,6 +119,28 @@ struct Step {
     if (level == VELOCITY) {
       // v = ṙ_d + K (r_d − r) (CLIK).
       for (int r = 0; r < 2; r++) b1[r] = desired[2 + r] + K * (desired[r] - state.tip[r]);
+      if (hqp.on) {
+        // The constraints' rows first: a row that binds at q̇ = 0 needs the QP.
+        Status status = hqp.rows(*model, *data, plane, q.data());
+        if (status != SOLVED) return status;
+        if (hqp.posture) {
+          status = potential_gradient();
+          if (status != SOLVED) return status;
+          for (int j = 0; j < n; j++) b2[j] = -potential_gain * gradient[j];
+        } else {
+          std::fill(b2.begin(), b2.end(), 0.0);
+        }
+        if (!hqp.seen(state.J)) return NOT_CLOSED_FORM;
+        status = two_level_exact(state.J, b1, b2, n, settings, work, x);
+        if (status != SOLVED) return status;
+        // The tip level's least-squares step, then (with the posture level) the next.
+        status = hqp.feasible(work.x1.data());
+        if (status != SOLVED || !hqp.posture) {
+          std::copy(work.x1.begin(), work.x1.end(), x);
+          return status;
+        }
+        return hqp.feasible(x);
+      }
       const Status status = potential_gradient();
       if (status != SOLVED) return status;
       for (int j = 0; j < n; j++) b2[j] = -potential_gain * gradient[j];

@@ -4,8 +4,8 @@
 //   ∂P_o/∂θ = −k_o Σ_i Σ_o (C_o − 1)⁻² ∇C_oᵀ J_{p_i}
 //
 // with the superquadric C_o = Σ s⁸, s = Rᵀ(p − c)/(L/2, H/2) of a rectangle and
-// C_o = (|p − c|²/r²)⁴ of a circle, by the functions the C kernels' thesis_contours uses
-// (shared/step_math.h). p_i are the positions of the midpoint frames (what the reference reads),
+// C_o = (|p − c|²/r²)⁴ of a circle, by rectangle_contour and circle_contour
+// (step_math.h). p_i are the positions of the midpoint frames (what the reference reads),
 // J_{p_i} has the columns v_j + w_j (−p₂, p₁) of the joints before the frame's joint.
 // No FMA (-ffp-contract=off).
 #pragma once
@@ -14,7 +14,7 @@
 
 #include <vector>
 
-#include "../shared/step_math.h"
+#include "step_math.h"
 #include "planar_state.hpp"
 
 namespace fused {
@@ -27,7 +27,7 @@ struct Contour {
   double hx = 1.0, hy = 1.0;                        // 2/L, 2/H [1/m] (rectangle)
   double inverse_r2 = 1.0;                          // 1/r² [1/m²] (circle)
 
-  // C_o(p) and ∇C_o(p) [1/m] at the plane point (x, y), by the kernels' functions.
+  // C_o(p) and ∇C_o(p) [1/m] at the plane point (x, y), by the functions of step_math.h.
   void evaluate(double px, double py, double *value, double *gx, double *gy) const {
     if (circle)
       circle_contour(px - cx, py - cy, inverse_r2, value, gx, gy);

@@ -1,19 +1,19 @@
 /*
- * The arithmetic of the control step that the C kernels (step_kernels.c) and the fused C++
- * step (fused_step.cpp and the headers of fused/) share: written once, in C99 that C++17
- * also compiles.
+ * The arithmetic of the fused control step (fused_step.cpp and the headers beside this one),
+ * in C99 that C++17 compiles, each function repeating the operations of the Python
+ * implementation it stands for:
  *
  * - two_level_closed_form: the exact two-level priority solve of eqs. (4.17), (4.18),
  *   (5.10) in closed form, x = J₁⁺b₁ + (I − J₁⁺J₁)(b₂ − J₁⁺b₁), J₁⁺ = J₁ᵀ(J₁J₁ᵀ)⁻¹, with
  *   the branches of PrioritySolver (toolkit/solver/priority.py);
  * - planar_manipulability and revolute_manipulability_gradient: Yoshikawa's w of the 2×n
  *   tip Jacobian and its O(n) gradient for revolute joints (eq. 5.16;
- *   toolkit/kinematics/manipulability.py, whose operations they repeat);
+ *   toolkit/kinematics/manipulability.py);
  * - joint_limit_gradient_into: ∂P_J/∂θ of eq. (5.13) (toolkit/potentials/joint_limits.py);
  * - rectangle_contour and circle_contour: the thesis's superquadric C_o and ∇C_o of eq. (5.15)
  *   (toolkit/potentials/thesis_obstacle.py).
  *
- * Matrices are row-major; no FMA (both files are compiled with -ffp-contract=off).
+ * Matrices are row-major; no FMA (the step is compiled with -ffp-contract=off).
  */
 #ifndef TOOLKIT_STEP_MATH_H
 #define TOOLKIT_STEP_MATH_H
@@ -21,8 +21,8 @@
 #include <math.h>
 #include <stddef.h>
 
-/* Statuses of the two-level solve (the kernels' constants SOLVED, NOT_CLOSED_FORM,
- * NOT_FINITE and DAMPED). */
+/* Statuses of the two-level solve (the step's Status: SOLVED, NOT_CLOSED_FORM, NOT_FINITE,
+ * DAMPED). */
 #define STEP_SOLVED 0
 #define STEP_NOT_CLOSED_FORM 1
 #define STEP_NOT_FINITE 2
