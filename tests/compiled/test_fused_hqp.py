@@ -17,6 +17,7 @@ from tests.paths.harness import _hqp_controller
 from toolkit import compiled
 from toolkit.bench.evaluation import TIME, arm_model, reach
 from toolkit.collision.scene import CollisionScene
+from toolkit.errors import ToolkitError
 from toolkit.kinematics import Configuration
 from toolkit.obstacles import circle
 from toolkit.potentials import ManipulabilityPotential
@@ -74,6 +75,38 @@ def test_the_velocity_step_is_fused_where_no_row_binds(arm: str) -> None:
         # the step answers exactly where the Python implementation solves no QP
         assert fused == (record.qp_solves == 0)
     assert 0 in solved and max(solved) >= 1  # both kinds of state are drawn
+
+
+@pytest.mark.parametrize("arm", ["arm4", "arm7"])
+def test_clearance_rows_that_bind_are_never_left_out(arm: str) -> None:
+    """Only clearance rows: the pairs the step skips (their rows cannot bind) never hide one
+    that does; the step answers exactly where the Python HQP solves no QP."""
+    model = arm_model(arm)
+    R = reach(model)
+    obstacles = [
+        circle((0.5 * R, 0.3 * R), 0.08 * R, "near"),
+        circle((-0.2 * R, 0.5 * R), 0.1 * R, "far"),
+    ]
+    line = straight_line((0.45 * R, 0.2 * R), (0.3 * R, -0.3 * R), 0.3)
+    controller = HierarchicalController(
+        model,
+        [TipPositionTask(line)],
+        [ClearanceConstraint(0.02 * R, gamma=2.0, watch=0.6 * R)],
+        "velocity",
+        scene=CollisionScene(model, obstacles),
+    )
+    assert controller.fused_reason == ""
+    solved = []
+    for q, qd in _states(arm, 24, 11):
+        try:
+            fused = _evaluated(controller, q, qd)
+        except ToolkitError:  # a link inside an obstacle: both paths refuse it
+            continue
+        record = controller.last_hqp
+        assert record is not None
+        assert fused == (record.qp_solves == 0)
+        solved.append(record.qp_solves)
+    assert solved.count(0) >= 3 and sum(s > 0 for s in solved) >= 3
 
 
 def test_without_a_posture_task_the_step_is_the_tip_level_alone() -> None:

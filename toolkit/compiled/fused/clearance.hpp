@@ -87,6 +87,12 @@ struct Clearance {
   const pin::GeometryModel *self_geometry = nullptr;
   pin::GeometryData *self_data = nullptr;
   std::vector<SelfPair> self_pairs;
+  // Pairs that cannot bind a constraint row γ(d − d_s) ≥ −ḋ (hqp.hpp), skipped where
+  // `speeds` is set: |ḋ| is at most the speed bound S of the link's points (of both links, a
+  // self pair), so a pair with γ(gap − d_s) > S is never tight.
+  const double *speeds = nullptr;   // (n) an upper bound of |q̇_k| per column, or null
+  const double *origins = nullptr;  // (n, 3) the origin of the joint of each column [m]
+  double speed_gamma = 0.0, speed_safe = 0.0;   // γ [1/s], d_s [m]
   static constexpr double IMPLAUSIBLE = 1e12;    // _IMPLAUSIBLE of scene.py [m]
   static constexpr double IN_PLANE = 1e-3;       // _IN_PLANE of scene.py
 
@@ -103,6 +109,8 @@ struct Clearance {
   // Self pairs: the self model's capsules (geometry ids), their bounds, the table of pairs.
   std::vector<int> capsules;
   std::vector<double> capsule_bound;
+  std::vector<int> capsule_joint;  // the Pinocchio joint that carries each capsule
+  std::vector<double> capsule_speed;  // S of each capsule at this call (< 0: not yet)
   std::vector<int> table;          // [a · C + b]: the self pair of capsules a < b, or −1
   double largest_capsule = 0.0;
   // Work.
@@ -137,10 +145,14 @@ struct Clearance {
     int count = 0;
     for (const SelfPair &p : self_pairs) count = std::max(count, std::max(p.first, p.second) + 1);
     capsule_bound.assign(count, 0.0);
+    capsule_joint.assign(count, 0);
+    capsule_speed.assign(count, -1.0);
     std::vector<bool> used(count, false);
     for (const SelfPair &p : self_pairs) {
       capsule_bound[p.first] = p.bound_i;
       capsule_bound[p.second] = p.bound_j;
+      capsule_joint[p.first] = p.joint_i;
+      capsule_joint[p.second] = p.joint_j;
       used[p.first] = used[p.second] = true;
     }
     for (int c = 0; c < count; c++)
@@ -180,6 +192,23 @@ struct Clearance {
            std::fabs(normal[0] * N[0] + normal[1] * N[1] + normal[2] * N[2]) <= IN_PLANE;
   }
 
+  // S = Σ_k |q̇_k| (|c − o_k| + bound) [m/s] over the columns k that move a body of joint
+  // `joint` (k < joint): every point within `bound` of c moves at most that fast.
+  double speed_bound(const Eigen::Vector3d &c, double bound, int joint) const {
+    double total = 0.0;
+    for (int k = 0; k < joint; k++) {
+      const double *o = origins + 3 * k;
+      const double dx = c[0] - o[0], dy = c[1] - o[1], dz = c[2] - o[2];
+      total += speeds[k] * (std::sqrt(dx * dx + dy * dy + dz * dz) + bound);
+    }
+    return total;
+  }
+
+  // Whether a pair at least `gap` apart whose points move at most `speed` can bind its row.
+  bool may_bind(double gap, double speed) const {
+    return !(speed_gamma * (gap - speed_safe) > speed * (1.0 + 1e-9) + 1e-12);
+  }
+
   Status obstacle_pairs(const Plane &plane, double margin) {
     const Eigen::Vector3d &N = plane.normal;
     for (const LinkRange &r : ranges) {
@@ -188,6 +217,8 @@ struct Clearance {
       double center[2];
       plane.to_plane(geometry_data->oMg[link_pair.first].translation(), center);
       const double window = head.link_bound + r.largest + influence + margin;
+      double speed = -1.0;  // S of the link, computed for the first pair that needs it
+      const int top = std::min(head.joint, static_cast<int>(n_columns));
       const auto first = sorted_cx.begin() + r.begin, last = sorted_cx.begin() + r.end;
       for (auto it = std::lower_bound(first, last, center[0] - window);
            it != last && *it <= center[0] + window; ++it) {
@@ -198,6 +229,12 @@ struct Clearance {
         const double pad = 1e-9 * (1.0 + std::fabs(center[0]) + std::fabs(center[1]) +
                                    std::fabs(p.cx) + std::fabs(p.cy) + p.link_bound + p.bound);
         if (gap - pad >= influence) continue;  // d ≥ gap ≥ d₀: the pair does not act
+        if (speeds) {
+          if (speed < 0.0)
+            speed = speed_bound(geometry_data->oMg[link_pair.first].translation(), head.link_bound,
+                                top);
+          if (!may_bind(gap - pad, speed)) continue;  // its row holds whatever d is
+        }
         const coal::DistanceResult *result = nullptr;
         if (distance(*geometry, *geometry_data, p.pair, result) != SOLVED) return NOT_CLOSED_FORM;
         const double d = result->min_distance;
@@ -221,8 +258,17 @@ struct Clearance {
     return SOLVED;
   }
 
+  // S of a capsule of the self model at this call.
+  double self_speed(int c) {
+    if (capsule_speed[c] < 0.0)
+      capsule_speed[c] = speed_bound(self_data->oMg[c].translation(), capsule_bound[c],
+                                     std::min(capsule_joint[c], static_cast<int>(n_columns)));
+    return capsule_speed[c];
+  }
+
   Status self_contact(const Plane &plane, double margin) {
     const Eigen::Vector3d &N = plane.normal;
+    std::fill(capsule_speed.begin(), capsule_speed.end(), -1.0);
     const std::size_t count = capsule_bound.size();
     for (int c : capsules) plane.to_plane(self_data->oMg[c].translation(), &centre[2 * c]);
     // The order of the last call is nearly sorted: insertion sort.
@@ -247,6 +293,7 @@ struct Clearance {
         const double pad = 1e-9 * (1.0 + std::fabs(xa) + std::fabs(ya) + std::fabs(xb) +
                                    std::fabs(yb) + p.bound_i + p.bound_j);
         if (gap - pad >= p.reach) continue;  // d ≥ gap ≥ d₀ₖ: the pair does not act
+        if (speeds && !may_bind(gap - pad, self_speed(a) + self_speed(b))) continue;
         const coal::DistanceResult *result = nullptr;
         if (distance(*self_geometry, *self_data, p.pair, result) != SOLVED) return NOT_CLOSED_FORM;
         const double d = result->min_distance;
@@ -279,6 +326,7 @@ struct Clearance {
   Status collect(const pin::Model &model, const pin::Data &data, const Plane &plane,
                  double gain) {
     gain_ = gain;
+    n_columns = static_cast<std::size_t>(model.nv);
     acting.clear();
     pin::updateGeometryPlacements(model, data, *geometry, *geometry_data);
     // Far above any bound's rounding (the pads of the per-pair tests are 1e-9 of the scale).
@@ -360,6 +408,7 @@ struct Clearance {
 
  private:
   double gain_ = 1.0;
+  std::size_t n_columns = 0;
   std::vector<double> row_;
 };
 

@@ -20,6 +20,13 @@
 //       −∂d/∂q q̇ ≤ γ (d − d_s)
 //   joint bounds: q̇ ≤ min(γ_q (q_max − q), q̇_max),  −q̇ ≤ −max(−γ_q (q − q_min), −q̇_max)
 //
+// The steps do not depend on the rows, so they are computed first, and a clearance pair is
+// asked of coal only where its row could bind them: |ḋ| is at most S, the speed bound of
+// the link's points under max(|q̇₁|, |q̇|) (Clearance::speed_bound), so a pair whose
+// bounding circles are g apart with γ(g − d_s) > S holds its row whatever its d (and, with
+// g > d_s, passes level 0 too); its row is left out of the test, not out of the HQP's
+// record, which the Python implementation makes.
+//
 // Every branch the closed form does not decide is left to the reference: a row that binds
 // (the QP), a row within round-off of its limit (where the two computations of q̇ could
 // decide it differently), a pair with d ≤ 0 or a coal answer the scene would not accept, a
@@ -52,19 +59,31 @@ struct HQP {
   // n upper and n lower rows).
   int n = 0;
   std::size_t m = 0;
-  std::vector<double> G, held;
+  std::vector<double> G, held, speeds, origins;
 
   void resize(int size) {
     n = size;
     held.clear();
   }
 
-  // The rows at q and level 0's test; NOT_CLOSED_FORM where a row binds at q̇ = 0.
+  // The rows at q that could bind q̇₁ or q̇ (n each; the same where there is no posture
+  // task), and level 0's test; NOT_CLOSED_FORM where a row binds at q̇ = 0.
   Status rows(const pin::Model &model, const pin::Data &data, const Plane &plane,
-              const double *q) {
+              const double *q, const double *x1, const double *x) {
     held.clear();
     m = 0;
     if (clearance_on) {
+      speeds.resize(static_cast<std::size_t>(n));
+      origins.resize(3 * static_cast<std::size_t>(n));
+      for (int k = 0; k < n; k++) {
+        speeds[k] = std::max(std::fabs(x1[k]), std::fabs(x[k]));
+        const auto &o = data.oMi[static_cast<std::size_t>(k) + 1].translation();
+        for (int c = 0; c < 3; c++) origins[3 * k + c] = o[c];
+      }
+      clearance.speeds = speeds.data();
+      clearance.origins = origins.data();
+      clearance.speed_gamma = gamma;
+      clearance.speed_safe = d_safe;
       const Status status = clearance.collect(model, data, plane, 1.0);
       if (status != SOLVED) return status;
       m = clearance.acting.size();

@@ -120,9 +120,9 @@ struct Step {
       // v = ṙ_d + K (r_d − r) (CLIK).
       for (int r = 0; r < 2; r++) b1[r] = desired[2 + r] + K * (desired[r] - state.tip[r]);
       if (hqp.on) {
-        // The constraints' rows first: a row that binds at q̇ = 0 needs the QP.
-        Status status = hqp.rows(*model, *data, plane, q.data());
-        if (status != SOLVED) return status;
+        // The levels' least-squares steps (they do not depend on the constraints' rows):
+        // the tip level's q̇₁, then with the posture level q̇.
+        Status status = SOLVED;
         if (hqp.posture) {
           status = potential_gradient();
           if (status != SOLVED) return status;
@@ -133,12 +133,14 @@ struct Step {
         if (!hqp.seen(state.J)) return NOT_CLOSED_FORM;
         status = two_level_exact(state.J, b1, b2, n, settings, work, x);
         if (status != SOLVED) return status;
-        // The tip level's least-squares step, then (with the posture level) the next.
-        status = hqp.feasible(work.x1.data());
-        if (status != SOLVED || !hqp.posture) {
-          std::copy(work.x1.begin(), work.x1.end(), x);
-          return status;
-        }
+        const double *x1 = work.x1.data();
+        if (!hqp.posture) std::copy(work.x1.begin(), work.x1.end(), x);
+        // The rows that could bind either, held at level 0 (a row that binds at q̇ = 0
+        // needs the QP), and both steps tested against them.
+        status = hqp.rows(*model, *data, plane, q.data(), x1, x);
+        if (status != SOLVED) return status;
+        status = hqp.feasible(x1);
+        if (status != SOLVED || !hqp.posture) return status;
         return hqp.feasible(x);
       }
       const Status status = potential_gradient();
