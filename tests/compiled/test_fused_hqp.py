@@ -17,7 +17,7 @@ from tests.paths.harness import _hqp_controller
 from toolkit import compiled
 from toolkit.bench.evaluation import TIME, arm_model, reach
 from toolkit.collision.scene import CollisionScene
-from toolkit.errors import ToolkitError
+from toolkit.errors import InputError, ToolkitError
 from toolkit.kinematics import Configuration
 from toolkit.obstacles import circle
 from toolkit.potentials import ManipulabilityPotential
@@ -253,3 +253,50 @@ def test_what_the_fused_step_does_not_cover_says_why() -> None:
         q, qd = np.array([0.3, 0.6, -0.4, 0.5]), np.zeros(4)
         controller.evaluate(TIME, q, qd)
         assert controller._fused_command is None and controller.last_hqp is not None
+
+
+def test_the_bounds_and_constraints_set_again_are_checked_copied_and_frozen() -> None:
+    model = arm_model("arm4")
+    line = straight_line((0.5, 0.3), (0.2, -0.3), 0.2)
+    bounds = JointBounds(-np.full(4, 3.0), np.full(4, 3.0), 0.01, velocity_limit=np.full(4, 1e3))
+    controller = HierarchicalController(model, [TipPositionTask(line)], [bounds], "velocity")
+    q, qd = np.array([0.3, 0.6, -0.4, 0.5]), np.zeros(4)
+    assert _evaluated(controller, q, qd)
+    limit = np.full(4, 1e3)
+    bounds.velocity_limit = limit  # a copy, read-only: changing it in place is refused
+    assert bounds.velocity_limit is not limit and not bounds.velocity_limit.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        bounds.velocity_limit[:] = 0.05
+    bounds.velocity_limit = 0.05  # one value for every joint, as the constructor takes it
+    assert not _evaluated(controller, q, qd)  # now the tip's step breaks it: the QP
+    bounds.lower = [-3.0, -3.0, -3.0, -3.0]  # a list, as the constructor takes it
+    assert isinstance(bounds.lower, np.ndarray) and not bounds.lower.flags.writeable
+    with pytest.raises(InputError, match="below upper"):
+        bounds.upper = np.full(4, -4.0)
+    bounds.velocity_limit = None
+    assert _evaluated(controller, q, qd)
+    controller.constraints = []  # a tuple is kept: appending to the list given is not possible
+    assert controller.constraints == ()
+    with pytest.raises(InputError, match="is not a constraint"):
+        controller.constraints = [bounds, "bounds"]  # type: ignore[list-item]
+    controller.tasks = [TipPositionTask(line)]
+    assert isinstance(controller.tasks, tuple)
+
+
+def test_the_record_of_a_fused_evaluation_is_of_its_own_state() -> None:
+    controller = _hqp_controller(arm_model("arm7"), "velocity")
+    states = [(q, qd) for q, qd in _states("arm7", 16, 5) if _evaluated(controller, q, qd)]
+    (q, qd), (other, other_qd) = states[:2]
+    with compiled.reference_path():
+        controller.solve(TIME, q, qd)
+    expected = controller.last_hqp
+    assert expected is not None
+    controller.evaluate(TIME, q, qd)
+    controller.state.update(other, other_qd)  # moved before the record is read
+    record = controller.last_hqp
+    assert record is not None and np.array_equal(controller.state.q, other)  # moved back
+    for mine, theirs in zip(record.slacks, expected.slacks, strict=True):
+        assert abs(mine.norm - theirs.norm) <= TOLERANCE * max(1.0, theirs.scale)
+    controller.evaluate(TIME, q, qd)
+    controller.constraints[0].gamma = 3.0  # a constant set since: no record of then
+    assert controller.last_hqp is None

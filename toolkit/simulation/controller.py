@@ -95,7 +95,7 @@ class TaskPriorityController(Watched):
         if not tasks:
             raise InputError("the controller needs at least one task")
         self.model = model
-        self.tasks = tuple(tasks)
+        self.tasks = tasks
         self.level: Level = level
         self.solver = solver or PrioritySolver()
         self.scene = scene
@@ -106,6 +106,15 @@ class TaskPriorityController(Watched):
         self.last_solution: PrioritySolution | None = None
         #: The fused step, made for the tasks and solver as they are (again when they change).
         self._fused = FusedPlan()
+
+    @property
+    def tasks(self) -> tuple[Task, ...]:
+        """The tasks, highest priority first (a tuple: set a new sequence to change them)."""
+        return self._tasks
+
+    @tasks.setter
+    def tasks(self, tasks: Sequence[Task]) -> None:
+        self._tasks = tuple(tasks)
 
     def task_levels(self, t: float) -> list[TaskRows]:
         """One level per task at the current state and time t, highest priority first.

@@ -279,11 +279,10 @@ def _key(controller: TaskPriorityController) -> tuple[list[object], tuple[object
         objects += [hqp, constraints, *constraints]
         numbers += [getattr(hqp, "rcond", None), getattr(hqp, "tolerance", None)]
         for constraint in constraints:
-            values = getattr(constraint, "__dict__", {})
             for name in ("d_safe", "gamma", "watch", "dt"):
-                numbers.append(values.get(name))
+                numbers.append(getattr(constraint, name, None))
             for name in ("lower", "upper", "velocity_limit", "torque_limit"):
-                array = values.get(name)
+                array = getattr(constraint, name, None)
                 numbers.append(array.tobytes() if isinstance(array, np.ndarray) else array)
     if scene is not None:
         numbers += [scene.cutoff, scene.self_contact]

@@ -29,6 +29,7 @@ from toolkit.simulation.controller import ControllerSolution, Level, TaskPriorit
 from toolkit.solver.hqp import HierarchicalQP, HQPSolution
 from toolkit.solver.rows import TaskRows, empty
 from toolkit.tasks.base import Constraint, Task
+from toolkit.watched import generation
 
 if TYPE_CHECKING:
     from toolkit.kinematics.configuration import Configuration
@@ -61,14 +62,31 @@ class HierarchicalController(TaskPriorityController):
         scene: CollisionScene | None = None,
     ) -> None:
         super().__init__(model, tasks, level, None, scene)
+        self.constraints = constraints
+        self.hqp = hqp or HierarchicalQP()
+        self._last_hqp: HQPSolution | None = None
+        #: (t, x, q, q̇, generation) of the last evaluation by the fused step, whose record
+        #: is not made yet: the state's q and q̇ (the fused step's read-only copies) and the
+        #: watched generation (:mod:`toolkit.watched`) it was made at.
+        self._fused_command: tuple[float, np.ndarray, np.ndarray, np.ndarray | None, int] | None = (
+            None
+        )
+
+    @property
+    def constraints(self) -> tuple[Constraint, ...]:
+        """The constraints, all held above every task (a tuple: set a new sequence).
+
+        Raises:
+            InputError: An item that is not a constraint (on setting).
+        """
+        return self._constraints
+
+    @constraints.setter
+    def constraints(self, constraints: Sequence[Constraint]) -> None:
         for constraint in constraints:
             if not isinstance(constraint, Constraint):
                 raise InputError(f"{constraint!r} is not a constraint (no velocity_rows ...)")
-        self.constraints = tuple(constraints)
-        self.hqp = hqp or HierarchicalQP()
-        self._last_hqp: HQPSolution | None = None
-        #: (t, x) of the last evaluation by the fused step, whose record is not made yet.
-        self._fused_command: tuple[float, np.ndarray] | None = None
+        self._constraints = tuple(constraints)
 
     @property
     def last_hqp(self) -> HQPSolution | None:
@@ -77,12 +95,22 @@ class HierarchicalController(TaskPriorityController):
         After :meth:`solve`, its record. After an :meth:`evaluate` by the fused step (which
         takes only the least-squares steps, where no row binds: no QP), the record of that
         command at the same state, made when first asked for: the levels of :meth:`levels`
-        and x, with no QP solved, as :meth:`solve` records it there.
+        and x, with no QP solved, as :meth:`solve` records it there (at that state: one
+        moved since is moved there and back for it). None where a watched constant was set
+        since (:mod:`toolkit.watched`): the record of the constants of then cannot be made.
         """
         if self._fused_command is not None:
-            t, x = self._fused_command
+            t, x, q, qd, made = self._fused_command
             self._fused_command = None
-            self._last_hqp = HQPSolution(x, tuple(self.levels(t)))
+            if generation() == made:
+                state = self.state
+                if state.q is q and state.qd is qd:
+                    self._last_hqp = HQPSolution(x, tuple(self.levels(t)))
+                else:
+                    now = (state.q, state.qd)
+                    state.update(q, qd)
+                    self._last_hqp = HQPSolution(x, tuple(self.levels(t)))
+                    state.update(*now)
         return self._last_hqp
 
     @last_hqp.setter
@@ -94,7 +122,7 @@ class HierarchicalController(TaskPriorityController):
         """After the fused step: its record is made from (t, x) when asked for."""
         super()._fused_evaluation(t, x)
         self._last_hqp = None
-        self._fused_command = (t, x)
+        self._fused_command = (t, x, self.state.q, self.state.qd, generation())
 
     def levels(self, t: float) -> list[TaskRows]:
         """The HQP levels at the current state and time t.

@@ -42,6 +42,21 @@ def _limits(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray | Non
     return array
 
 
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """``array`` made read-only."""
+    array.setflags(write=False)
+    return array
+
+
+def _ordered(lower: np.ndarray, upper: np.ndarray) -> None:
+    """Raise unless lower < upper entry by entry, one value per joint."""
+    if upper.shape != lower.shape or np.any(~(lower < upper)):
+        raise InputError(
+            f"joint bounds: lower {lower.tolist()} must be below upper "
+            f"{upper.tolist()}, one value per joint"
+        )
+
+
 class JointBounds(Watched):
     """Position limits, and optionally speed and torque limits, of every joint.
 
@@ -59,8 +74,8 @@ class JointBounds(Watched):
     """
 
     #: What the fused step reads (:mod:`toolkit.simulation.fused_plan`); the limits are
-    #: read-only arrays.
-    _watched = frozenset({"lower", "upper", "velocity_limit", "gamma", "dt"})
+    #: read-only arrays, checked and copied again when set.
+    _watched = frozenset({"lower", "upper", "velocity_limit", "torque_limit", "gamma", "dt"})
 
     def __init__(
         self,
@@ -75,14 +90,11 @@ class JointBounds(Watched):
         k2: float = 10000.0,
         name: str = "joint_bounds",
     ) -> None:
-        self.lower = arrays.vector(lower, "joint bounds lower", copy=True, error=InputError)
-        self.upper = arrays.vector(upper, "joint bounds upper", copy=True, error=InputError)
+        self._lower = _frozen(
+            arrays.vector(lower, "joint bounds lower", copy=True, error=InputError)
+        )
+        self.upper = upper
         n = self.lower.size
-        if self.upper.shape != (n,) or np.any(~(self.lower < self.upper)):
-            raise InputError(
-                f"joint bounds: lower {self.lower.tolist()} must be below upper "
-                f"{self.upper.tolist()}, one value per joint"
-            )
         if not (np.isfinite(dt) and dt > 0.0):
             raise InputError(f"joint bounds dt must be positive [time unit], got {dt!r}")
         self.dt = float(dt)
@@ -98,9 +110,48 @@ class JointBounds(Watched):
         self.k1, self.k2 = float(k1), float(k2)
         self.name = name
         self._boxes: dict[int, np.ndarray] = {}
-        for limits in (self.lower, self.upper, self.velocity_limit, self.torque_limit):
-            if limits is not None:
-                limits.setflags(write=False)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """q_min per joint [rad or m] (read-only; set a new one to change it)."""
+        return self._lower
+
+    @lower.setter
+    def lower(self, values: npt.ArrayLike) -> None:
+        lower = arrays.vector(values, "joint bounds lower", copy=True, error=InputError)
+        _ordered(lower, self._upper)
+        self._lower = _frozen(lower)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """q_max per joint [rad or m] (read-only; set a new one to change it)."""
+        return self._upper
+
+    @upper.setter
+    def upper(self, values: npt.ArrayLike) -> None:
+        upper = arrays.vector(values, "joint bounds upper", copy=True, error=InputError)
+        _ordered(self._lower, upper)
+        self._upper = _frozen(upper)
+
+    @property
+    def velocity_limit(self) -> np.ndarray | None:
+        """q̇_max per joint [rad per time unit], or None (read-only)."""
+        return self._velocity_limit
+
+    @velocity_limit.setter
+    def velocity_limit(self, values: npt.ArrayLike | None) -> None:
+        limits = _limits(values, self._lower.size, "velocity_limit")
+        self._velocity_limit = None if limits is None else _frozen(limits)
+
+    @property
+    def torque_limit(self) -> np.ndarray | None:
+        """τ_max per joint [N m], or None (read-only)."""
+        return self._torque_limit
+
+    @torque_limit.setter
+    def torque_limit(self, values: npt.ArrayLike | None) -> None:
+        limits = _limits(values, self._lower.size, "torque_limit")
+        self._torque_limit = None if limits is None else _frozen(limits)
 
     def _gain(self, value: float, what: str) -> float:
         value = float(value)
