@@ -60,15 +60,17 @@ compiler:
 browser:
 	$(call debian_packages,the browser tests,chromium,command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1,neither chromium nor chromium-browser is on PATH)
 
-# The suite on two processes (pytest-xdist, `-n 2`, also pytest's default in pyproject.toml):
-# the machine it is written for has two cores and the longest tests are single-threaded.
+# The suite on two processes (pytest-xdist, `-n 2 --dist worksteal`, also pytest's default in
+# pyproject.toml): the machine it is written for has two cores and the longest tests are
+# single-threaded; with worksteal an idle worker takes queued tests from the other, so the
+# long ones do not end the run on one worker (the suite 5 min 1 s against 6 min 32 s).
 # Two rather than `-n auto`: more workers than cores only compete for them, and the browser
 # tests' Chromium and the Dask clusters start processes of their own. One process:
 # `make pytest PYTEST_WORKERS=0`.
 PYTEST_WORKERS ?= 2
 
 pytest: setup browser
-	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS) --ignore=tests/project/test_docs_site.py
+	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal --ignore=tests/project/test_docs_site.py
 
 # The documentation site, offline, into out/docs; any warning fails it (docs/contributing.md).
 # It renders the executed notebooks the test suite leaves in out/executed-notebooks (so it
