@@ -8,6 +8,11 @@ STAMP := $(VENV)/.installed
 
 setup: $(STAMP)
 
+# pyproject.toml's build-system.requires, installed into .venv first so that the editable
+# install builds the fused step against them (--no-build-isolation) instead of installing
+# pin and its libraries a second time into an isolated build environment.
+BUILD_REQUIRES = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
+
 # --no-compile: pip does not byte-compile the 1.7 GB it installs (71 s -> 44 s on a fresh
 # venv here); Python compiles a module the first time it is imported, and keeps it (so the
 # first test run pays part of it back: `make test` on a fresh clone took as long).
@@ -15,7 +20,8 @@ $(STAMP): pyproject.toml setup.py toolkit/compiled/fused_step.cpp $(wildcard too
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.7 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --progress-bar on --no-compile -e ".[dev,notebooks,qp,peers-test,docs,ompl]"
+	$(BIN)/python -m pip install --progress-bar on --no-compile $(BUILD_REQUIRES)
+	$(BIN)/python -m pip install --progress-bar on --no-compile --no-build-isolation -e ".[dev,notebooks,qp,peers-test,docs,ompl]"
 	touch $(STAMP)
 
 lint: setup
