@@ -30,6 +30,7 @@ if TYPE_CHECKING:
 
 
 def _limits(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray | None:
+    """``values`` as n positive limits (one value for every joint, too), read-only; or None."""
     if values is None:
         return None
     array = arrays.vector(
@@ -39,7 +40,7 @@ def _limits(values: npt.ArrayLike | None, n: int, what: str) -> np.ndarray | Non
         array = np.full(n, float(array[0]))
     if array.shape != (n,) or np.any(np.isnan(array)) or np.any(array <= 0.0):
         raise InputError(f"joint bounds {what} must be {n} positive values, got {values!r}")
-    return array
+    return _frozen(array)
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -140,8 +141,7 @@ class JointBounds(Watched):
 
     @velocity_limit.setter
     def velocity_limit(self, values: npt.ArrayLike | None) -> None:
-        limits = _limits(values, self._lower.size, "velocity_limit")
-        self._velocity_limit = None if limits is None else _frozen(limits)
+        self._velocity_limit = _limits(values, self._lower.size, "velocity_limit")
 
     @property
     def torque_limit(self) -> np.ndarray | None:
@@ -150,8 +150,7 @@ class JointBounds(Watched):
 
     @torque_limit.setter
     def torque_limit(self, values: npt.ArrayLike | None) -> None:
-        limits = _limits(values, self._lower.size, "torque_limit")
-        self._torque_limit = None if limits is None else _frozen(limits)
+        self._torque_limit = _limits(values, self._lower.size, "torque_limit")
 
     def _gain(self, value: float, what: str) -> float:
         value = float(value)
