@@ -8,14 +8,22 @@ STAMP := $(VENV)/.installed
 
 setup: $(STAMP)
 
+# Python writes the bytecode of what a target imports (into __pycache__, which git ignores),
+# even where the environment asks it not to (PYTHONDONTWRITEBYTECODE, set on some CI images
+# and containers): otherwise every process of the suite - each command-line test, notebook
+# kernel, Dask worker and the docs build - compiles numpy, scipy, Pinocchio's bindings and
+# the rest from source again, about 2.4 s of CPU each (tests/cli and tests/studies: 141 s
+# against 69 s here).
+unexport PYTHONDONTWRITEBYTECODE
+
 # pyproject.toml's build-system.requires, installed into .venv first so that the editable
 # install builds the fused step against them (--no-build-isolation) instead of installing
 # pin and its libraries a second time into an isolated build environment.
 BUILD_REQUIRES = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) for r in tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
 
 # --no-compile: pip does not byte-compile the 1.7 GB it installs (71 s -> 44 s on a fresh
-# venv here); Python compiles a module the first time it is imported, and keeps it (so the
-# first test run pays part of it back: `make test` on a fresh clone took as long).
+# venv here); Python compiles a module the first time a target imports it, and keeps it
+# (unexport PYTHONDONTWRITEBYTECODE above), so only what is used is compiled, once.
 $(STAMP): pyproject.toml setup.py toolkit/compiled/fused_step.cpp $(wildcard toolkit/compiled/fused/*.hpp toolkit/compiled/fused/*.h) | compiler
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.7 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
