@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup compiler browser test lint format pytest docs docs-check wheel demo urdf validate bench notebooks clean
+.PHONY: setup compiler browser test test-suite test-site notebook-tests lint format pytest docs docs-check wheel demo urdf validate bench notebooks clean
 
 setup: $(STAMP)
 
@@ -24,12 +24,27 @@ BUILD_REQUIRES = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) fo
 # --no-compile: pip does not byte-compile the 1.7 GB it installs (71 s -> 44 s on a fresh
 # venv here); Python compiles a module the first time a target imports it, and keeps it
 # (unexport PYTHONDONTWRITEBYTECODE above), so only what is used is compiled, once.
+# Once the build requirements are in, the fused step is compiled (pip install --no-deps -e .,
+# about 25 s of one core, its output in .venv/fused-build.log) while the other core installs
+# the dependencies and the extras (EXTRAS, read from pyproject.toml into .venv/requirements.txt),
+# held to the build requirements' versions (-c): MEASURED instead of 64 s. `pip check` then checks
+# what is installed.
+EXTRAS := dev,notebooks,qp,peers-test,docs,ompl
+REQUIREMENTS = $(BIN)/python -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(*p['dependencies'], *(r for e in '$(EXTRAS)'.split(',') for r in p['optional-dependencies'][e]), sep=chr(10))"
 $(STAMP): pyproject.toml setup.py toolkit/compiled/fused_step.cpp $(wildcard toolkit/compiled/fused/*.hpp toolkit/compiled/fused/*.h) | compiler
 	@echo "setting up $(VENV): pip installs Pinocchio, coal, matplotlib, meshcat and the test tools with the analysis peers (the first time: a few minutes, about 1.7 GB)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on --no-compile $(BUILD_REQUIRES)
-	$(BIN)/python -m pip install --progress-bar on --no-compile --no-build-isolation -e ".[dev,notebooks,qp,peers-test,docs,ompl]"
+	$(BIN)/python -m pip freeze --all > $(VENV)/build-requirements.txt
+	$(REQUIREMENTS) > $(VENV)/requirements.txt
+	@echo "compiling the fused step (its log: $(VENV)/fused-build.log) beside the install of the rest"
+	@$(BIN)/python -m pip install --no-compile --no-build-isolation --no-deps -e . > $(VENV)/fused-build.log 2>&1 & build=$$!; \
+	$(BIN)/python -m pip install --progress-bar on --no-compile -c $(VENV)/build-requirements.txt -r $(VENV)/requirements.txt; rest=$$?; \
+	wait $$build; fused=$$?; \
+	test $$fused = 0 || { tail -n 30 $(VENV)/fused-build.log; echo "make setup: pip install -e . failed (the whole log: $(VENV)/fused-build.log)" >&2; exit 1; }; \
+	exit $$rest
+	$(BIN)/python -m pip check
 	touch $(STAMP)
 
 lint: setup
@@ -82,31 +97,55 @@ browser:
 # tests' Chromium and the Dask clusters start processes of their own. One process:
 # `make pytest PYTEST_WORKERS=0`.
 PYTEST_WORKERS ?= 2
+PYTEST := $(BIN)/python -m pytest -q
+#: The notebooks' tests: they leave the executed notebooks (out/executed-notebooks) the site renders.
+NOTEBOOK_TESTS := tests/project/test_notebooks.py
+#: The built site's tests: they need `make docs` first.
+SITE_TESTS := tests/project/test_docs_site.py
 
 pytest: setup browser
-	$(BIN)/python -m pytest -q -n $(PYTEST_WORKERS) --dist worksteal --ignore=tests/project/test_docs_site.py
+	$(PYTEST) -n $(PYTEST_WORKERS) --dist worksteal --ignore=$(SITE_TESTS)
 
 # The documentation site, offline, into out/docs; any warning fails it (docs/contributing.md).
-# It renders the executed notebooks the test suite leaves in out/executed-notebooks (so it
-# comes after pytest in `make test`), executing once, cached, any that are missing.
+# It renders the executed notebooks the notebooks' tests leave in out/executed-notebooks (so
+# it comes after them in `make test`), executing once, cached, any that are missing.
 # out/docs-cache keeps Sphinx's environment: a rebuild with nothing changed takes seconds.
-SPHINX := $(BIN)/python -m sphinx -b html -W --keep-going -n -q -d out/docs-cache/doctrees
+# Two processes (-j 2): 48 s against 54 s here.
+SPHINX := $(BIN)/python -m sphinx -b html -W --keep-going -n -q -j 2 -d out/docs-cache/doctrees
 
 docs: setup
 	$(SPHINX) docs out/docs
 
 # The built site in headless Chromium: every page type renders, no console error, no request.
 docs-check: docs browser
-	$(BIN)/python -m pytest -q -n 0 tests/project/test_docs_site.py
+	$(PYTEST) -n 0 $(SITE_TESTS)
 
-# Everything CI runs (.ci/run), in this order, then its total time on one line (also when a
-# step fails; the exit status is the steps').
+# Everything CI runs (.ci/run), then its total time on one line (also when a step fails; the
+# exit status is the steps'). Two chains side by side on the two cores (make -j 2), each
+# target's output shown whole when it ends:
+# - test-suite: the tests on two processes, but the notebooks' and the site's;
+# - test-site: in turn lint, the notebooks' tests, the site's build and its browser check.
+# The second is mostly one process long (lint, one notebook kernel at a time, the build), so
+# side by side the two keep both cores busy to the end: on a fresh clone here MEASURED
+# instead of 8 min 19 s one after the other (setup included).
+# setup and browser come first, one after the other (both may call apt-get).
 test:
 	@start=$$(date +%s); \
-	$(MAKE) --no-print-directory lint pytest docs docs-check; status=$$?; \
+	$(MAKE) --no-print-directory setup browser && \
+	{ echo "make test: test-suite and test-site side by side, each one's output when it ends"; \
+	  $(MAKE) --no-print-directory -j 2 --output-sync=target test-suite test-site; }; status=$$?; \
 	elapsed=$$(( $$(date +%s) - start )); \
 	echo "make test: $$(( elapsed / 60 )) min $$(( elapsed % 60 )) s$$(test $$status = 0 || echo ', failed')"; \
 	exit $$status
+
+test-suite: setup browser
+	$(PYTEST) -n $(PYTEST_WORKERS) --dist worksteal --ignore=$(SITE_TESTS) --ignore=$(NOTEBOOK_TESTS)
+
+test-site: setup browser
+	@$(MAKE) --no-print-directory -j 1 lint notebook-tests docs-check
+
+notebook-tests: setup
+	$(PYTEST) -n 0 $(NOTEBOOK_TESTS)
 
 # The release files into dist/: the sdist (the sources, setup.py and the fused step's C++
 # sources; pip builds it with a C++ compiler and Python's headers) and the wheel, built from

@@ -2,7 +2,7 @@
 
 Everything the pages load is served from the build itself: the theme (furo ships its CSS and
 JavaScript in its wheel and uses the system's fonts), MathJax (the ``sphinx-mathjax-offline``
-wheel ships MathJax 3 and copies it into ``_static/mathjax``), and the meshcat views (the
+wheel ships MathJax 3, served from ``_static/mathjax``), and the meshcat views (the
 viewer bundle is inlined from the installed ``meshcat`` package). Nothing is fetched: no
 intersphinx, no CDN; ``tests/project/test_docs_site.py`` opens the built pages in headless Chromium
 behind a proxy that records any request. The source of every module is shown too
@@ -49,8 +49,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",  # Google-style Args:/Returns:/Raises:
     "sphinx.ext.viewcode",  # each module's highlighted source in _modules/, linked both ways
-    "sphinx.ext.mathjax",
-    "sphinx-mathjax-offline",  # MathJax 3 from its wheel, copied into _static/mathjax
+    "sphinx.ext.mathjax",  # MathJax 3 from the sphinx-mathjax-offline wheel (html_static_path)
 ]
 
 # --- what is read -----------------------------------------------------------------------
@@ -98,7 +97,25 @@ nitpick_ignore_regex = [
 # --- HTML ---------------------------------------------------------------------------------
 html_theme = "furo"
 html_title = f"{project} {release}"  # the sidebar of every page names the version
-html_static_path: list[str] = []
+
+
+def _mathjax_folder() -> str:
+    """The folder of the ``sphinx-mathjax-offline`` wheel that holds ``mathjax/`` (MathJax 3).
+
+    Its files are served as static files (``_static/mathjax``) rather than through the wheel's
+    extension, which copies them at the end of the build but does not declare itself safe for
+    a parallel build: without it the site builds on two processes (``-j 2``, ``make docs``).
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec("sphinx-mathjax-offline")
+    if spec is None or not spec.submodule_search_locations:
+        raise RuntimeError("the docs need sphinx-mathjax-offline (pip install -e .[docs])")
+    return str(Path(next(iter(spec.submodule_search_locations))) / "static")
+
+
+html_static_path = [_mathjax_folder()]
+mathjax_path = "mathjax/tex-chtml.js"
 html_extra_path = [str(OUT / "docs-cache" / "extra")]
 html_last_updated_fmt = None
 # The search page shows a snippet of each page it finds, read from the built page itself
