@@ -132,7 +132,7 @@ docs-check: docs browser
 test:
 	@start=$$(date +%s); \
 	$(MAKE) --no-print-directory setup browser && \
-	{ echo "make test: test-suite and test-site side by side, each one's output when it ends"; \
+	{ echo "make test: set up in $$(( $$(date +%s) - start )) s; test-suite and test-site side by side, each one's output when it ends"; \
 	  $(MAKE) --no-print-directory -j 2 --output-sync=target test-suite test-site; }; status=$$?; \
 	elapsed=$$(( $$(date +%s) - start )); \
 	echo "make test: $$(( elapsed / 60 )) min $$(( elapsed % 60 )) s$$(test $$status = 0 || echo ', failed')"; \
@@ -142,7 +142,8 @@ test-suite: setup browser
 	$(PYTEST) -n $(PYTEST_WORKERS) --dist worksteal --ignore=$(SITE_TESTS) --ignore=$(NOTEBOOK_TESTS)
 
 test-site: setup browser
-	@$(MAKE) --no-print-directory -j 1 lint notebook-tests docs-check
+	@$(MAKE) --no-print-directory lint && $(MAKE) --no-print-directory notebook-tests && \
+	$(MAKE) --no-print-directory docs-check
 
 notebook-tests: setup
 	$(PYTEST) -n 0 $(NOTEBOOK_TESTS)
