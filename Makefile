@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup compiler browser test test-suite test-site long-tests lint format pytest docs docs-check wheel demo urdf validate bench notebooks clean
+.PHONY: setup compiler browser test test-suite test-site notebook-tests lint format pytest docs docs-check wheel demo urdf validate bench notebooks clean
 
 setup: $(STAMP)
 
@@ -98,10 +98,8 @@ browser:
 # `make pytest PYTEST_WORKERS=0`.
 PYTEST_WORKERS ?= 2
 PYTEST := $(BIN)/python -m pytest -q
-#: The long tests that run on one process, beside the suite in `make test`: the notebooks'
-#: (they leave the executed notebooks, out/executed-notebooks, that the site renders) and the
-#: packaging test's (it builds the sdist and the wheel and installs the wheel afresh).
-LONG_TESTS := tests/project/test_notebooks.py tests/project/test_packaging.py
+#: The notebooks' tests: they leave the executed notebooks (out/executed-notebooks) the site renders.
+NOTEBOOK_TESTS := tests/project/test_notebooks.py
 #: The built site's tests: they need `make docs` first.
 SITE_TESTS := tests/project/test_docs_site.py
 
@@ -125,10 +123,10 @@ docs-check: docs browser
 # Everything CI runs (.ci/run), then its total time on one line (also when a step fails; the
 # exit status is the steps'). Two chains side by side on the two cores (make -j 2), each
 # target's output shown whole when it ends:
-# - test-suite: the tests on two processes, but the long ones and the site's;
-# - test-site: in turn lint, the long tests (LONG_TESTS), the site's build and its browser check.
-# The second is mostly one process long (lint, one notebook kernel at a time, pip, the build),
-# so side by side the two keep both cores busy to the end: on a fresh clone here MEASURED
+# - test-suite: the tests on two processes, but the notebooks' and the site's;
+# - test-site: in turn lint, the notebooks' tests, the site's build and its browser check.
+# The second is mostly one process long (lint, one notebook kernel at a time, the build), so
+# side by side the two keep both cores busy to the end: on a fresh clone here MEASURED
 # instead of 8 min 19 s one after the other (setup included).
 # setup and browser come first, one after the other (both may call apt-get).
 test:
@@ -141,14 +139,14 @@ test:
 	exit $$status
 
 test-suite: setup browser
-	$(PYTEST) -n $(PYTEST_WORKERS) --dist worksteal --ignore=$(SITE_TESTS) $(LONG_TESTS:%=--ignore=%)
+	$(PYTEST) -n $(PYTEST_WORKERS) --dist worksteal --ignore=$(SITE_TESTS) --ignore=$(NOTEBOOK_TESTS)
 
 test-site: setup browser
-	@$(MAKE) --no-print-directory lint && $(MAKE) --no-print-directory long-tests && \
+	@$(MAKE) --no-print-directory lint && $(MAKE) --no-print-directory notebook-tests && \
 	$(MAKE) --no-print-directory docs-check
 
-long-tests: setup
-	$(PYTEST) -n 0 $(LONG_TESTS)
+notebook-tests: setup
+	$(PYTEST) -n 0 $(NOTEBOOK_TESTS)
 
 # The release files into dist/: the sdist (the sources, setup.py and the fused step's C++
 # sources; pip builds it with a C++ compiler and Python's headers) and the wheel, built from
