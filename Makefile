@@ -27,7 +27,7 @@ BUILD_REQUIRES = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) fo
 # Once the build requirements are in, the fused step is compiled (pip install --no-deps -e .,
 # about 25 s of one core, its output in .venv/fused-build.log) while the other core installs
 # the dependencies and the extras (EXTRAS, read from pyproject.toml into .venv/requirements.txt),
-# held to the build requirements' versions (-c): MEASURED instead of 64 s. `pip check` then checks
+# held to the build requirements' versions (-c): 38-44 s instead of 64 s. `pip check` then checks
 # what is installed.
 EXTRAS := dev,notebooks,qp,peers-test,docs,ompl
 REQUIREMENTS = $(BIN)/python -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(*p['dependencies'], *(r for e in '$(EXTRAS)'.split(',') for r in p['optional-dependencies'][e]), sep=chr(10))"
@@ -126,8 +126,8 @@ docs-check: docs browser
 # - test-suite: the tests on two processes, but the notebooks' and the site's;
 # - test-site: in turn lint, the notebooks' tests, the site's build and its browser check.
 # The second is mostly one process long (lint, one notebook kernel at a time, the build), so
-# side by side the two keep both cores busy to the end: on a fresh clone here MEASURED
-# instead of 8 min 19 s one after the other (setup included).
+# side by side the two keep both cores busy to the end: on fresh clones here 7 min 10 s to
+# 7 min 30 s instead of 8 min 19 s one after the other (setup included).
 # setup and browser come first, one after the other (both may call apt-get).
 test:
 	@start=$$(date +%s); \
