@@ -184,3 +184,4 @@ notebooks: setup
 
 clean:
 	rm -rf $(VENV) out build dist docs/notebooks docs/reference/generated .pytest_cache .ruff_cache .mypy_cache .hypothesis *.egg-info
+	find toolkit tests notebooks docs -name __pycache__ -type d -prune -exec rm -rf {} +
