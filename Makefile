@@ -110,7 +110,7 @@ pytest: setup browser
 # It renders the executed notebooks the notebooks' tests leave in out/executed-notebooks (so
 # it comes after them in `make test`), executing once, cached, any that are missing.
 # out/docs-cache keeps Sphinx's environment: a rebuild with nothing changed takes seconds.
-# Two processes (-j 2): 48 s against 54 s here.
+# Two processes (-j 2): 47-48 s against 54-61 s here (69 s of CPU against 61 s).
 SPHINX := $(BIN)/python -m sphinx -b html -W --keep-going -n -q -j 2 -d out/docs-cache/doctrees
 
 docs: setup
