@@ -27,7 +27,8 @@ BUILD_REQUIRES = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) fo
 # Once the build requirements are in, the fused step is compiled (pip install --no-deps -e .,
 # about 25 s of one core, its output in .venv/fused-build.log) while the other core installs
 # the dependencies and the extras (EXTRAS, read from pyproject.toml into .venv/requirements.txt),
-# held to the build requirements' versions (-c): 38-44 s instead of 64 s. `pip check` then checks
+# held to the versions installed so far (-c; `pip freeze` but editable and direct-URL
+# installs, which pip does not take as constraints): 38-44 s instead of 64 s. `pip check` then checks
 # what is installed.
 EXTRAS := dev,notebooks,qp,peers-test,docs,ompl
 REQUIREMENTS = $(BIN)/python -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(*p['dependencies'], *(r for e in '$(EXTRAS)'.split(',') for r in p['optional-dependencies'][e]), sep=chr(10))"
@@ -36,7 +37,7 @@ $(STAMP): pyproject.toml setup.py toolkit/compiled/fused_step.cpp $(wildcard too
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on --no-compile $(BUILD_REQUIRES)
-	$(BIN)/python -m pip freeze --all > $(VENV)/build-requirements.txt
+	$(BIN)/python -m pip freeze --all --exclude-editable | sed '/ @ /d' > $(VENV)/build-requirements.txt
 	$(REQUIREMENTS) > $(VENV)/requirements.txt
 	@echo "compiling the fused step (its log: $(VENV)/fused-build.log) beside the install of the rest"
 	@$(BIN)/python -m pip install --no-compile --no-build-isolation --no-deps -e . > $(VENV)/fused-build.log 2>&1 & build=$$!; \

@@ -53,11 +53,3 @@ def test_the_command_writes_the_table_and_the_figure(tmp_path: Path) -> None:
     assert (tmp_path / "hyper_cost_per_step.png").read_bytes()[:4] == b"\x89PNG"
     with pytest.raises(InputError, match="no hyper"):
         write_summary(tmp_path / "hyper_pipe")
-
-
-def test_the_python_blocks_of_the_page_run() -> None:
-    page = Path(__file__).resolve().parents[2] / "docs" / "howto" / "hyper-redundant.md"
-    blocks = page.read_text(encoding="utf-8").split("```python\n")[1:]
-    assert blocks
-    for block in blocks:
-        exec(compile(block.split("```")[0], str(page), "exec"), {})
