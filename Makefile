@@ -28,7 +28,7 @@ BUILD_REQUIRES = $(shell $(PYTHON) -c "import tomllib; print(' '.join(repr(r) fo
 # about 25 s of one core, its output in .venv/fused-build.log) while the other core installs
 # the dependencies and the extras (EXTRAS, read from pyproject.toml into .venv/requirements.txt),
 # held to the versions installed so far (-c; `pip freeze` but editable and direct-URL
-# installs, which pip does not take as constraints): 38-44 s instead of 64 s. `pip check` then checks
+# installs, which pip does not take as constraints): 38-54 s instead of 64 s. `pip check` then checks
 # what is installed.
 EXTRAS := dev,notebooks,qp,peers-test,docs,ompl
 REQUIREMENTS = $(BIN)/python -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; print(*p['dependencies'], *(r for e in '$(EXTRAS)'.split(',') for r in p['optional-dependencies'][e]), sep=chr(10))"
@@ -128,7 +128,7 @@ docs-check: docs browser
 # - test-site: in turn lint, the notebooks' tests, the site's build and its browser check.
 # The second is mostly one process long (lint, one notebook kernel at a time, the build), so
 # side by side the two keep both cores busy to the end: on fresh clones here 7 min 10 s to
-# 8 min 0 s (five runs in one hour, the host's speed varying) instead of 8 min 19 s one after
+# 8 min 6 s (six runs in two hours, the host's speed varying) instead of 8 min 19 s one after
 # the other (setup included).
 # setup and browser come first, one after the other (both may call apt-get).
 test:
