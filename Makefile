@@ -111,8 +111,10 @@ pytest: setup browser
 # It renders the executed notebooks the notebooks' tests leave in out/executed-notebooks (so
 # it comes after them in `make test`), executing once, cached, any that are missing.
 # out/docs-cache keeps Sphinx's environment: a rebuild with nothing changed takes seconds.
-# Two processes (-j 2): 47-48 s against 54-61 s here (69 s of CPU against 61 s).
-SPHINX := $(BIN)/python -m sphinx -b html -W --keep-going -n -q -j 2 -d out/docs-cache/doctrees
+# Two processes (SPHINX_JOBS, -j 2): 47-48 s against 54-61 s here (69 s of CPU against 61 s);
+# `make test` builds it on one (SPHINX_JOBS=1), as the tests beside it keep both cores busy.
+SPHINX_JOBS ?= 2
+SPHINX = $(BIN)/python -m sphinx -b html -W --keep-going -n -q -j $(SPHINX_JOBS) -d out/docs-cache/doctrees
 
 docs: setup
 	$(SPHINX) docs out/docs
@@ -145,7 +147,7 @@ test-suite: setup browser
 
 test-site: setup browser
 	@$(MAKE) --no-print-directory lint && $(MAKE) --no-print-directory notebook-tests && \
-	$(MAKE) --no-print-directory docs-check
+	$(MAKE) --no-print-directory docs-check SPHINX_JOBS=1
 
 notebook-tests: setup
 	$(PYTEST) -n 0 $(NOTEBOOK_TESTS)

@@ -172,10 +172,16 @@ def test_wheel_holds_the_fused_step_and_every_data_file(dists: Dists) -> None:
 
 @pytest.fixture(scope="module")
 def environment(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
-    """A fresh virtual environment (pip only), removed afterwards (about 1.2 GB installed)."""
+    """A fresh virtual environment, empty (no pip), removed afterwards (about 1 GB installed).
+
+    What is installed into it comes in by this environment's pip (``pip --python``): the
+    pip that ``python -m venv`` would bundle is this Python's (23.2 for 3.11), which takes
+    twice the time of a current one to install the same files.
+    """
     where = tmp_path_factory.mktemp("venv")
-    created = _run(sys.executable, "-m", "venv", where)
+    created = _run(sys.executable, "-m", "venv", "--without-pip", where)
     assert created.returncode == 0, created.stderr
+    assert _run(where / "bin" / "python", "-m", "pip", "--version").returncode != 0  # empty
     yield where
     shutil.rmtree(where, ignore_errors=True)
 
@@ -187,10 +193,11 @@ def test_wheel_installs_from_the_index_and_runs_compiled_outside_the_checkout(
     python = environment / "bin" / "python"
     # --no-compile: the .pyc files are written on first import instead (37 s against 76 s here;
     # what is installed, and what runs, is the same)
-    installed = _run(
-        python, "-m", "pip", "install", "--no-compile", "--only-binary", ":all:", dists.wheel
-    )
+    pip = (sys.executable, "-m", "pip", "--python", python)
+    installed = _run(*pip, "install", "--no-compile", "--only-binary", ":all:", dists.wheel)
     assert installed.returncode == 0, installed.stdout[-3000:] + installed.stderr[-3000:]
+    consistent = _run(*pip, "check")  # every requirement of every installed distribution met
+    assert consistent.returncode == 0, consistent.stdout + consistent.stderr
     site = Path(
         _run(
             python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"

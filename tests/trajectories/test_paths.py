@@ -18,6 +18,7 @@ from toolkit.trajectories import (
     straight_line,
     timing,
 )
+from toolkit.trajectories.timing import positions
 
 WAYPOINTS = [(0.0, 0.0), (0.4, 0.1), (0.6, 0.5), (0.3, 0.8)]
 
@@ -79,6 +80,16 @@ def test_timing_laws_run_from_rest_to_rest(law: str) -> None:
     s = [timing(t, 3.0, law)[0] for t in np.linspace(0.0, 3.0, 50)]
     assert np.all(np.diff(s) > 0.0)
     assert timing(-1.0, 3.0, law) == (0.0, 0.0, 0.0) and timing(4.0, 3.0, law) == (1.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("law", TIMING_LAWS)
+def test_positions_are_the_laws_values_on_an_array(law: str) -> None:
+    # before 0, every corner of the trapezoid (t = 0.75, 2.25 of T = 3), after T
+    times = np.concatenate([[-1.0, 0.75, 2.25, 3.0, 4.0], np.linspace(0.0, 3.0, 4097)])
+    expected = np.array([timing(float(t), 3.0, law)[0] for t in times])
+    np.testing.assert_allclose(positions(times, 3.0, law), expected, rtol=4e-16, atol=4e-16)
+    with pytest.raises(InputError, match="profile must be one of"):
+        positions(times, 3.0, "quintic")
 
 
 def test_trapezoidal_speed_is_flat_in_the_middle() -> None:

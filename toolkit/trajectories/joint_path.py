@@ -35,7 +35,7 @@ from toolkit import arrays
 from toolkit.errors import InputError
 from toolkit.trajectories.base import Sample, SampledPath
 from toolkit.trajectories.bounds import MAX_ANGLE
-from toolkit.trajectories.timing import Law, check_timing, timing
+from toolkit.trajectories.timing import Law, check_timing, positions, timing
 
 if TYPE_CHECKING:
     from scipy.interpolate import CubicSpline
@@ -150,7 +150,7 @@ class JointPath(SampledPath):
         if self.interpolation == "linear" or knots.size < 2:
             return knots * self.duration
         grid = np.linspace(0.0, self.duration, 4097)
-        reached = np.array([timing(t, self.duration, self.profile)[0] for t in grid])
+        reached = positions(grid, self.duration, self.profile)
         return np.interp(knots, reached, grid)
 
     @property

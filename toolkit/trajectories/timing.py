@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 import numpy.typing as npt
 
 from toolkit import arrays
@@ -110,3 +111,37 @@ def timing(t: float, duration: float, law: str) -> tuple[float, float, float]:
         return v * (t - 0.5 * ramp), v, 0.0
     rest = T - t
     return 1.0 - 0.5 * a * rest * rest, a * rest, -a
+
+
+def positions(times: np.ndarray, duration: float, law: str) -> np.ndarray:
+    """s(t) at every time of an array: :func:`timing`'s first value, computed on the array.
+
+    The same formulas as :func:`timing`, term for term, so each value is :func:`timing`'s to
+    the rounding of numpy's powers (a few units in the last place).
+
+    Args:
+        times: The times [time unit], a float64 array of any shape.
+        duration: T [time unit] (checked by the caller: :func:`check_timing`).
+        law: One of :data:`TIMING_LAWS`.
+
+    Raises:
+        InputError: An unknown law.
+    """
+    _check_law(law)
+    T = float(duration)
+    t = np.clip(np.asarray(times, dtype=float), 0.0, T)
+    tau = t / T
+    if law == "linear":
+        return tau
+    if law == "cubic":
+        return 3 * tau**2 - 2 * tau**3
+    alpha = TRAPEZOID_RAMP
+    v = 1.0 / ((1.0 - alpha) * T)
+    a = v / (alpha * T)
+    ramp = alpha * T
+    rest = T - t
+    return np.where(
+        t < ramp,
+        0.5 * a * t * t,
+        np.where(t <= T - ramp, v * (t - 0.5 * ramp), 1.0 - 0.5 * a * rest * rest),
+    )
