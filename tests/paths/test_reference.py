@@ -8,11 +8,13 @@ applies) with ``controller.solve(t, q, q̇).x`` inside :func:`toolkit.compiled.r
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from tests.paths.harness import CASES, Case, compare, setup
 from toolkit.compiled import fused
 from toolkit.kinematics.configuration import Configuration
+from toolkit.simulation.fused_plan import distances_plan, fused_distances
 
 
 @pytest.mark.parametrize("case", CASES, ids=[case.id for case in CASES])
@@ -31,3 +33,30 @@ def test_the_fused_step_equals_the_reference(case: Case) -> None:
         assert comparison.fused >= 1 or singular
     else:
         assert comparison.fused == 0
+
+
+@pytest.mark.parametrize("case", CASES, ids=[case.id for case in CASES])
+def test_the_monitors_distances_equal_the_scenes(case: Case) -> None:
+    built = setup(case)
+    state = built.controller.state
+    scene = state.scene
+    assert scene is not None  # every case has obstacles (and most have self pairs)
+    if scene.cutoff is not None:  # the hyper worlds: their broad phase gives lower bounds
+        assert distances_plan(scene)[1].startswith("the scene has a broad-phase cutoff")
+        scene.cutoff = None  # every pair exactly: what the compiled query computes
+    query = fused_distances(scene)
+    assert query is not None
+    shape = (len(scene.link_names), len(scene.obstacle_names))
+    answered = 0
+    for q, qd in built.states:
+        here = Configuration(state.model, q, qd, scene)
+        obstacle = scene.signed_distances(here.data)
+        own = scene.self_signed_distances(here.data)
+        found = query.signed(here.data)
+        if found is None:  # an answer the scene finds again in closed form: links overlap
+            assert min(obstacle.min(initial=np.inf), own.min(initial=np.inf)) < 0.0
+            continue
+        answered += 1
+        np.testing.assert_allclose(found[0].reshape(shape), obstacle, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(found[1], own, rtol=1e-10, atol=1e-12)
+    assert answered >= 1

@@ -8,9 +8,14 @@ with J̇₁θ̇), a straight line's timing law (4.21–4.24), the potentials' gr
 5.16, 5.12 with 5.15, the clearance barrier on coal's distances), the free acceleration by
 ABA (5.9) and the two-level exact solve (4.17, 4.18, 5.10), with no Python between them.
 
-:class:`FusedStep` is the one place the package calls it. What a step is made of (the
-``spec``) is read from a controller by :mod:`toolkit.simulation.fused_plan`, which also says
-which controllers it covers and why not the others. A step never raises on numbers: where
+:class:`FusedStep` is the one place the package calls it for a control step, and
+:class:`FusedDistances` for the distances the simulation's monitor reads on every accepted
+step (every link–obstacle and self pair's d, the values of
+:meth:`~toolkit.collision.scene.CollisionScene.signed_distances` and
+:meth:`~toolkit.collision.scene.CollisionScene.self_signed_distances`, by the same coal
+calls). What a step is made of (the ``spec``) is read from a controller by
+:mod:`toolkit.simulation.fused_plan`, which also says which controllers it covers and why
+not the others (and reads a scene's pairs for the distances). A step never raises on numbers: where
 the closed form is not the branch the Python path takes (a potential outside its domain, a
 near-singular tip Jacobian, a damped inverse that damps, w ≈ 0, a coal answer the scene
 would not accept, a non-finite number, an argument in another dtype or byte order), it
@@ -45,7 +50,7 @@ REBUILD = (
     "--force-reinstall"
 )
 #: The interface version the package is written for (``ABI`` of ``fused_step.cpp``).
-ABI = 2
+ABI = 3
 #: The timing laws of :mod:`toolkit.trajectories.timing`, by the step's codes.
 LAWS = {"cubic": 0, "linear": 1, "trapezoidal": 2}
 #: The potential kinds of ``fused/step.hpp`` (``Term::Kind``).
@@ -163,3 +168,38 @@ class FusedStep:
         x, q_copy, qd_copy = result
         self._state._adopt(q_copy, qd_copy)
         return x
+
+
+class FusedDistances:
+    """A scene's signed distances in one call: what the monitor reads on an accepted step.
+
+    Every link–obstacle pair's d (active obstacles and passive ones, link-major) and every
+    self pair's d (:attr:`~toolkit.collision.scene.CollisionScene.self_pairs`' order) [m]:
+    the numbers of :meth:`~toolkit.collision.scene.CollisionScene.signed_distances` and
+    :meth:`~toolkit.collision.scene.CollisionScene.self_signed_distances`, each pair by the
+    same coal call on the same placements (``fused/distances.hpp``), for a scene without a
+    broad-phase cutoff. Where the scene would find an answer again in closed form (two
+    crossing links, a normal off the plane, an implausible answer) or refuse the state (a
+    placement that is not finite), :meth:`signed` returns None and the scene's query runs.
+
+    Args:
+        module: The extension (:func:`extension`).
+        model: The arm's pin.Model (read by reference: the caller keeps it alive).
+        spec: The scene's pairs (:func:`toolkit.simulation.fused_plan.distances_plan`).
+    """
+
+    def __init__(self, module: ModuleType, model: object, spec: tuple[object, ...]) -> None:
+        self._distances = module.distances
+        self._query = module.make_distances(model, spec)
+
+    def signed(self, data: object) -> tuple[np.ndarray, np.ndarray] | None:
+        """(L · O obstacle pairs' d, P self pairs' d) [m] at the kinematics in ``data``.
+
+        Args:
+            data: The pin.Data of the arm's model after forward kinematics at the state.
+
+        Returns:
+            The two arrays, or None where the scene's own query must run.
+        """
+        result = self._distances(self._query, data)
+        return None if type(result) is int else result

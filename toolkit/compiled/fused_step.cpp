@@ -9,6 +9,10 @@
 //   evaluate(step, t, q, qd, desired)      (x, q, qd): the command and read-only copies of
 //                                          the state; or an int status where the Python
 //                                          path must run (fused/priority.hpp, Status)
+//   make_distances(model, spec) -> query   a scene's pairs (fused_plan.py, distances_plan)
+//   distances(query, data)                 (d of every link–obstacle pair, d of every self
+//                                          pair) at the kinematics in the pin.Data, for the
+//                                          monitor (fused/distances.hpp); or an int status
 //
 // It reads only what it can read exactly: q, q̇ (and a given sample of the path) must be
 // one-dimensional float64 ndarrays in native byte order, C-contiguous and aligned, with n
@@ -32,14 +36,16 @@
 #include <memory>
 #include <string>
 
+#include "fused/distances.hpp"
 #include "fused/step.hpp"
 
 namespace bp = boost::python;
 namespace pin = pinocchio;
 
 // The interface version: toolkit/compiled/fused.py refuses a build with another one.
-static const int ABI = 2;
+static const int ABI = 3;
 static const char *const CAPSULE = "toolkit.compiled._fused_step.Step";
+static const char *const DISTANCES = "toolkit.compiled._fused_step.Distances";
 
 namespace {
 
@@ -335,6 +341,29 @@ void destroy(PyObject *capsule) {
   delete static_cast<Owned *>(PyCapsule_GetPointer(capsule, CAPSULE));
 }
 
+// A scene's distance query and the Python objects it reads by reference (the model, the
+// geometry models and the query's own geometry data).
+struct OwnedDistances {
+  fused::SceneDistances query;
+  std::vector<PyObject *> kept;
+  void keep(PyObject *object) {
+    Py_INCREF(object);
+    kept.push_back(object);
+  }
+  ~OwnedDistances() {
+    for (PyObject *object : kept) Py_DECREF(object);
+  }
+};
+
+void destroy_distances(PyObject *capsule) {
+  delete static_cast<OwnedDistances *>(PyCapsule_GetPointer(capsule, DISTANCES));
+}
+
+// The geometry ids of a list, each once, in the order they first come.
+void add_once(std::vector<int> &ids, int id) {
+  if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+}
+
 // The vector at `object` when it is exactly what the step reads, else null.
 const double *readable(PyObject *object, npy_intp n) {
   if (!PyArray_CheckExact(object)) return nullptr;
@@ -500,6 +529,122 @@ static PyObject *make(PyObject *, PyObject *args) {
   }
 }
 
+// spec = (normal (3), geometry model, its geometry data, L · O (its first collision pairs,
+//         link-major), self geometry model, its geometry data, self pairs: ((collision pair,
+//         coplanar, crossing depth), ...) as CollisionScene.self_pair_bounds gives them)
+static PyObject *make_distances_of(PyObject *args) {
+  PyObject *omodel, *spec;
+  if (!PyArg_ParseTuple(args, "OO!", &omodel, &PyTuple_Type, &spec)) return nullptr;
+  pin::Model *model = extract_ref<pin::Model>(omodel, "model");
+  if (!model) return nullptr;
+  PyObject *onormal, *ogeometry, *ogdata, *oself, *oself_data, *oself_pairs;
+  Py_ssize_t count;
+  if (!PyArg_ParseTuple(spec, "OOOnOOO", &onormal, &ogeometry, &ogdata, &count, &oself,
+                        &oself_data, &oself_pairs))
+    return nullptr;
+  auto owned = std::make_unique<OwnedDistances>();
+  fused::SceneDistances &s = owned->query;
+  s.model = model;
+  owned->keep(omodel);
+  double normal[3];
+  if (!doubles(onormal, 3, normal, "normal")) return nullptr;
+  s.normal = Eigen::Vector3d(normal[0], normal[1], normal[2]);
+  pin::GeometryModel *geometry;
+  pin::GeometryData *gdata;
+  if (!geometry_pair(ogeometry, ogdata, *model, geometry, gdata)) return nullptr;
+  if (count < 0 || static_cast<std::size_t>(count) > geometry->collisionPairs.size()) {
+    PyErr_SetString(PyExc_ValueError, "make: more obstacle pairs than collision pairs");
+    return nullptr;
+  }
+  s.geometry = geometry;
+  s.geometry_data = gdata;
+  s.obstacle_pairs = static_cast<std::size_t>(count);
+  for (std::size_t k = 0; k < s.obstacle_pairs; k++)
+    add_once(s.capsules, static_cast<int>(geometry->collisionPairs[k].first));
+  owned->keep(ogeometry);
+  owned->keep(ogdata);
+  pin::GeometryModel *own;
+  pin::GeometryData *own_data;
+  if (!geometry_pair(oself, oself_data, *model, own, own_data)) return nullptr;
+  s.self_geometry = own;
+  s.self_data = own_data;
+  owned->keep(oself);
+  owned->keep(oself_data);
+  PyObject *pairs = PySequence_Fast(oself_pairs, "self pairs");
+  if (!pairs) return nullptr;
+  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(pairs); k++) {
+    double row[3];
+    if (!doubles(PySequence_Fast_GET_ITEM(pairs, k), 3, row, "a self pair")) {
+      Py_DECREF(pairs);
+      return nullptr;
+    }
+    if (!(row[0] >= 0.0 && row[0] < static_cast<double>(own->collisionPairs.size()))) {
+      Py_DECREF(pairs);
+      PyErr_SetString(PyExc_ValueError, "make: a self pair outside the self geometry model");
+      return nullptr;
+    }
+    fused::CheckedSelfPair p;
+    p.pair = static_cast<pin::PairIndex>(row[0]);
+    p.coplanar = row[1] != 0.0;
+    p.crossing = row[2];
+    const pin::CollisionPair &pair = own->collisionPairs[p.pair];
+    add_once(s.self_capsules, static_cast<int>(pair.first));
+    add_once(s.self_capsules, static_cast<int>(pair.second));
+    s.self_pairs.push_back(p);
+  }
+  Py_DECREF(pairs);
+  PyObject *capsule = PyCapsule_New(owned.get(), DISTANCES, destroy_distances);
+  if (capsule) owned.release();
+  return capsule;
+}
+
+static PyObject *make_distances(PyObject *, PyObject *args) {
+  try {
+    return make_distances_of(args);
+  } catch (const std::exception &error) {
+    PyErr_Format(PyExc_RuntimeError, "make: %s", error.what());
+    return nullptr;
+  }
+}
+
+static PyObject *distances(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
+  if (nargs != 2) {
+    PyErr_SetString(PyExc_TypeError, "distances(query, data)");
+    return nullptr;
+  }
+  OwnedDistances *owned = static_cast<OwnedDistances *>(PyCapsule_GetPointer(args[0], DISTANCES));
+  if (!owned) return nullptr;
+  fused::SceneDistances &s = owned->query;
+  pin::Data *data = extract_ref<pin::Data>(args[1], "data");
+  if (!data || data->oMi.size() != static_cast<std::size_t>(s.model->njoints)) {
+    PyErr_Clear();  // not data of the model: the Python path says so
+    return PyLong_FromLong(fused::NOT_TAKEN);
+  }
+  npy_intp dims[1] = {static_cast<npy_intp>(s.obstacle_pairs)};
+  npy_intp self_dims[1] = {static_cast<npy_intp>(s.self_pairs.size())};
+  PyObject *obstacle = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+  if (!obstacle) return nullptr;
+  PyObject *own = PyArray_SimpleNew(1, self_dims, NPY_DOUBLE);
+  if (!own) {
+    Py_DECREF(obstacle);
+    return nullptr;
+  }
+  fused::Status status;
+  try {
+    status = s.compute(
+        *data, static_cast<double *>(PyArray_DATA(reinterpret_cast<PyArrayObject *>(obstacle))),
+        static_cast<double *>(PyArray_DATA(reinterpret_cast<PyArrayObject *>(own))));
+  } catch (const std::exception &) {
+    status = fused::NOT_TAKEN;
+  }
+  if (status != fused::SOLVED) {
+    Py_DECREF(obstacle);
+    Py_DECREF(own);
+    return PyLong_FromLong(status);
+  }
+  return Py_BuildValue("NN", obstacle, own);
+}
+
 static PyObject *evaluate(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
   if (nargs != 5) {
     PyErr_SetString(PyExc_TypeError, "evaluate(step, t, q, qd, desired)");
@@ -556,6 +701,10 @@ static PyMethodDef methods[] = {
     {"make", make, METH_VARARGS, "make(model, data, spec) -> step: the fused step of a controller."},
     {"evaluate", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(evaluate)),
      METH_FASTCALL, "evaluate(step, t, q, qd, desired) -> (x, q, qd), or an int status."},
+    {"make_distances", make_distances, METH_VARARGS,
+     "make_distances(model, spec) -> query: a scene's distances for the monitor."},
+    {"distances", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(distances)),
+     METH_FASTCALL, "distances(query, data) -> (obstacle pairs' d, self pairs' d), or an int status."},
     {nullptr, nullptr, 0, nullptr}};
 
 static PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fused_step",

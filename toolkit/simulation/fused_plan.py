@@ -40,6 +40,7 @@ from toolkit.compiled.fused import (
     LAWS,
     MANIPULABILITY,
     THESIS,
+    FusedDistances,
     FusedStep,
     extension,
 )
@@ -62,6 +63,7 @@ from toolkit.trajectories.timing import TRAPEZOID_RAMP
 from toolkit.watched import generation
 
 if TYPE_CHECKING:
+    from toolkit.collision.scene import CollisionScene
     from toolkit.simulation.controller import TaskPriorityController
     from toolkit.simulation.hqp_controller import HierarchicalController
 
@@ -257,6 +259,45 @@ def _clearance_payload(
         rows = tuple(tuple(float(v) for v in row) for row in scene.self_pair_bounds())
         payload += (own, scene.make_geometry_data(own), rows)
     return payload, ""
+
+
+def distances_plan(scene: CollisionScene) -> tuple[tuple[object, ...], str]:
+    """The constants of a scene's distance query (:class:`FusedDistances`) and ``""``, or why not.
+
+    (the plane's normal, the scene's geometry model, geometry data of the query's own with
+    the scene's distance requests, L · O, the self geometry model, geometry data of its
+    own, and per self pair (its collision pair, whether both capsules lie in one plane,
+    r_i + r_j less the broad phase's padding), from
+    :meth:`~toolkit.collision.scene.CollisionScene.self_pair_bounds`). A scene with a
+    broad-phase cutoff is not covered: the pairs it skips get lower bounds, not coal's d.
+    """
+    if scene.cutoff is not None:
+        return (), "the scene has a broad-phase cutoff (its skipped pairs get lower bounds)"
+    own = scene.self_geometry_model
+    rows = tuple((int(r[0]), int(r[8]), float(r[9])) for r in scene.self_pair_bounds())
+    spec: tuple[object, ...] = (
+        tuple(float(v) for v in scene.model.plane.normal),
+        scene.geometry_model,
+        scene.make_geometry_data(),
+        len(scene.capsules) * len(scene.obstacles),
+        own,
+        scene.make_geometry_data(own),
+        rows,
+    )
+    return spec, ""
+
+
+def fused_distances(scene: CollisionScene) -> FusedDistances | None:
+    """The scene's distance query where :func:`distances_plan` covers it and the extension runs.
+
+    Whether a call may take it (:func:`~toolkit.compiled.switch.reference_active`, the
+    scene's cutoff now) is for the caller to ask at each call.
+    """
+    module = extension()
+    if module is None:
+        return None
+    spec, _ = distances_plan(scene)
+    return FusedDistances(module, scene.model.model, spec) if spec else None
 
 
 def _key(controller: TaskPriorityController) -> tuple[list[object], tuple[object, ...]]:

@@ -3,6 +3,12 @@
 The monitor reads the controller's :class:`~toolkit.kinematics.Configuration` after the
 controller has been evaluated at the accepted state (that evaluation is the first stage of
 the next step), so checking a step costs no kinematics of its own.
+
+The signed distances of every link–obstacle and self pair come in one compiled call
+(:class:`~toolkit.compiled.fused.FusedDistances`) where the scene has no broad-phase cutoff
+and the extension runs: the numbers of the scene's own queries, which run instead
+everywhere else (inside :func:`~toolkit.compiled.reference_path`, with a cutoff, at a state
+whose answers the scene finds again in closed form).
 """
 
 from __future__ import annotations
@@ -14,10 +20,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from toolkit.collision.scene import CollisionScene
+from toolkit.compiled.switch import reference_active
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 from toolkit.potentials.base import Potential
 from toolkit.potentials.clearance import self_distances
+from toolkit.simulation.fused_plan import FusedDistances, fused_distances
 from toolkit.simulation.result import SimulationStatus
 
 
@@ -107,6 +115,24 @@ class StepMonitor:
         self.collisions = CollisionLog()
         if scene is not None:
             self.collisions.minimum = {name: np.inf for name in scene.obstacle_names}
+        #: The compiled query (None: none), made on the first check that may take it.
+        self._query: FusedDistances | None = None
+        self._query_made = False
+
+    def _compiled(self, state: Configuration) -> tuple[np.ndarray, np.ndarray] | None:
+        """(L, O) and (P,) d at the state by the compiled query, or None: the scene's run."""
+        scene = self.scene
+        if scene is None or scene.cutoff is not None or reference_active():
+            return None
+        if not self._query_made:
+            self._query, self._query_made = fused_distances(scene), True
+        if self._query is None:
+            return None
+        found = self._query.signed(state.data)
+        if found is None:
+            return None
+        obstacle, own = found
+        return obstacle.reshape(len(scene.link_names), len(scene.obstacle_names)), own
 
     def check(self, t: float, state: Configuration, qd: np.ndarray) -> SimulationStatus | None:
         """None when the state at t is valid, else the status that says why not.
@@ -146,15 +172,21 @@ class StepMonitor:
                     "barrier_crossed", "; ".join(str(v) for v in found), t, found[0].where
                 )
         stop = None
-        if self.scene is not None and self.scene.obstacles:
-            stop = self._check_collisions(t, state)
-        if self.scene is not None and len(self.scene.self_pairs):
-            crossed = self._check_self_contact(t, state)
+        scene = self.scene
+        if scene is None or not (scene.obstacles or len(scene.self_pairs)):
+            return None
+        compiled = self._compiled(state)
+        if scene.obstacles:
+            distance = state.signed_distances if compiled is None else compiled[0]
+            stop = self._check_collisions(t, distance)
+        if len(scene.self_pairs):
+            own = self_distances(state) if compiled is None else compiled[1]
+            crossed = self._check_self_contact(t, own)
             stop = stop if stop is not None else crossed
         return stop
 
-    def _check_self_contact(self, t: float, state: Configuration) -> SimulationStatus | None:
-        distance = self_distances(state)
+    def _check_self_contact(self, t: float, distance: np.ndarray) -> SimulationStatus | None:
+        """The self pairs' d [m] at t: logged, and a stop where two links overlap."""
         k = int(np.argmin(distance))
         smallest = float(distance[k])
         scene: CollisionScene = self.scene  # type: ignore[assignment]
@@ -178,8 +210,8 @@ class StepMonitor:
             f"links '{first}' and '{second}'",
         )
 
-    def _check_collisions(self, t: float, state: Configuration) -> SimulationStatus | None:
-        distance = state.signed_distances  # (links, obstacles); no gradients needed here
+    def _check_collisions(self, t: float, distance: np.ndarray) -> SimulationStatus | None:
+        """The (links, obstacles) d [m] at t: logged, and a stop at an active obstacle."""
         minima = distance.min(axis=0).tolist() if distance.shape[0] else [0.0] * distance.shape[1]
         scene: CollisionScene = self.scene  # type: ignore[assignment]
         stop = None
