@@ -347,6 +347,12 @@ def _curvatures(links: object, obstacles: object) -> object:
     return ClearanceConstraint().curvatures(state, links, obstacles)  # type: ignore[arg-type]
 
 
+def _kept_distances(distance: object) -> object:
+    state = Configuration(ARM4, Q4, QD4, scene=CollisionScene(ARM4, OBSTACLES))
+    state.keep_signed_distances(distance)  # type: ignore[arg-type]
+    return state.signed_distances
+
+
 def _self_curvatures(rows: object) -> object:
     scene = CollisionScene(ARM4, OBSTACLES, self_contact=True)
     state = Configuration(ARM4, Q4, QD4, scene=scene)
@@ -450,6 +456,20 @@ CASES: tuple[Case, ...] = (
         ),
         {"point": arg((3,), -1.0, 1.0, "point", [0.25, -0.5, 0.0])},
         _points,
+    ),
+    Case(
+        "Configuration.keep_signed_distances",
+        ("toolkit.kinematics.Configuration.keep_signed_distances",),
+        {
+            "distance": arg(
+                (4, 2),
+                -0.5,
+                2.0,
+                "the signed distances [m]",
+                [[0.5, 1.0], [0.25, 0.75], [1.5, -0.1], [2.0, 0.0]],
+            )
+        },
+        _kept_distances,
     ),
     Case(
         "Configuration.free_acceleration",

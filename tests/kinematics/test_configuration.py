@@ -8,7 +8,9 @@ import pytest
 import toolkit
 from tests.finite_differences import assert_jacobian, numerical_jacobian
 from tests.random_arms import random_planar_urdf
-from toolkit.errors import ConfigurationError
+from toolkit.bench.evaluation import arm_model, obstacles_for
+from toolkit.collision import CollisionScene
+from toolkit.errors import ConfigurationError, InputError
 from toolkit.model import load
 
 MODELS = {
@@ -152,3 +154,27 @@ def test_jacobian_derivative_and_manipulability_gradient(model: toolkit.PlanarMo
         state.manipulability_gradient[None, :],
         q,
     )
+
+
+def test_kept_signed_distances_are_checked_copied_and_forgotten_on_update() -> None:
+    model = arm_model("arm4")
+    scene = CollisionScene(model, obstacles_for(model))
+    state = toolkit.Configuration(model, np.zeros(model.dof), scene=scene)
+    shape = (len(scene.link_names), len(scene.obstacle_names))
+    with pytest.raises(InputError, match="signed distances"):
+        state.keep_signed_distances(np.zeros((shape[0] + 1, shape[1])))
+    with pytest.raises(InputError, match="no collision scene"):
+        toolkit.Configuration(model, np.zeros(model.dof)).keep_signed_distances(np.zeros(shape))
+    mine = np.full(shape, 0.25)
+    state.keep_signed_distances(mine)
+    mine[0, 0] = -1.0  # the caller's array is not the state's
+    assert state.knows_signed_distances()
+    np.testing.assert_array_equal(state.signed_distances, np.full(shape, 0.25))
+    assert not state.signed_distances.flags.writeable
+    state.update(np.full(model.dof, 0.1))
+    assert not state.knows_signed_distances()
+    # computed at the new state (coal's answers to a few units of the last place)
+    np.testing.assert_allclose(
+        state.signed_distances, scene.signed_distances(state.data), rtol=0, atol=1e-12
+    )
+    assert not np.allclose(state.signed_distances, 0.25)

@@ -8,8 +8,10 @@ import pytest
 import toolkit
 from tests.collision.test_scene import TABLE_5_2
 from tests.finite_differences import assert_jacobian
+from toolkit.bench.evaluation import arm_model, obstacles_for
 from toolkit.collision import CollisionScene
 from toolkit.errors import InputError
+from toolkit.kinematics.configuration import Configuration
 from toolkit.obstacles import circle, polygon, rectangle
 from toolkit.potentials import (
     ClearancePotential,
@@ -22,6 +24,8 @@ from toolkit.potentials import (
     contour,
     symmetric_limits,
 )
+from toolkit.potentials.clearance import SelfPairDistances, keep_self_distances
+from toolkit.simulation.fused_plan import fused_distances
 
 ARM3 = toolkit.load_preset("arm3")
 ARM4 = toolkit.load_preset("arm4")
@@ -216,3 +220,42 @@ def test_weighted_sum() -> None:
     assert_jacobian(lambda x: total.value(_state(ARM4, x)), total.gradient(state)[None, :], q)
     with pytest.raises(InputError, match="mixes"):
         WeightedSum([(1.0, joint), (1.0, Dissipation(1.0))])
+
+
+def test_clearance_violations_are_the_same_from_kept_or_computed_distances(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The clearance potential's domain check reads the d kept at a state (the monitor's
+    compiled query) as it reads the pairs it computes: the same violations either way, and
+    no query of its own when kept."""
+    model = arm_model("arm7")
+    scene = CollisionScene(model, obstacles_for(model), self_contact=True)
+    potential = ClearancePotential(1e-3, 0.15)
+    rng = np.random.default_rng(5)
+    query = fused_distances(scene)
+    assert query is not None
+    asked: list[float] = []
+    near = scene.near
+    monkeypatch.setattr(
+        scene, "near", lambda data, within: asked.append(within) or near(data, within)
+    )
+    seen = 0
+    for _ in range(60):
+        q = rng.uniform(-2.5, 2.5, model.dof)
+        computed = Configuration(model, q, scene=scene)
+        assert not computed.knows_signed_distances()
+        expected = potential.violations(computed)
+        assert asked == [0.15]  # the pairs within d0, which the gradient reads too
+        asked.clear()
+        kept = Configuration(model, q, scene=scene)
+        found = query.signed(kept.data)
+        if found is None:  # crossing links: the scene's closed form, not kept
+            continue
+        kept.keep_signed_distances(found[0].reshape(len(scene.link_names), -1))
+        keep_self_distances(kept, SelfPairDistances(found[1]))
+        assert kept.knows_signed_distances()
+        assert potential.violations(kept) == expected
+        assert asked == []  # no query of its own
+        asked.clear()
+        seen += bool(expected)
+    assert seen >= 5  # states that touch, as well as states that do not

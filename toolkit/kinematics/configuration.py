@@ -419,9 +419,50 @@ class Configuration:
         near = self._memo.get(_NEAR)
         if near is not None:
             return near.distance  # type: ignore[attr-defined]
+        kept = self._memo.get(_SIGNED)
+        if kept is not None:
+            return kept  # type: ignore[return-value]
         if self.scene is None:
             raise InputError("this configuration has no collision scene (pass scene=...)")
         return self.scene.signed_distances(self.data)
+
+    def knows_signed_distances(self) -> bool:
+        """Whether :attr:`signed_distances` is known at this state without a query of its own.
+
+        It is after :attr:`distances`, :meth:`near_distances` or
+        :meth:`keep_signed_distances` at this state (or a first read of it).
+        """
+        cache = self.__dict__
+        memo = self._memo
+        return (
+            "distances" in cache
+            or "signed_distances" in cache
+            or _NEAR in memo
+            or (_SIGNED in memo)
+        )
+
+    def keep_signed_distances(self, distance: npt.ArrayLike) -> None:
+        """Keep (L, O) d [m] computed elsewhere at this state as :attr:`signed_distances`.
+
+        For what computed every pair's d at the state by the scene's own coal calls (the
+        monitor's compiled query, :class:`~toolkit.compiled.fused.FusedDistances`), so that a
+        reader of :attr:`signed_distances` at this state asks coal for nothing more. Kept
+        until the next :meth:`update`; distances computed here before take precedence.
+
+        Raises:
+            InputError: No scene, or not (links, obstacles) real numbers.
+        """
+        if self.scene is None:
+            raise InputError("this configuration has no collision scene (pass scene=...)")
+        shape = (len(self.scene.link_names), len(self.scene.obstacle_names))
+        self._memo[_SIGNED] = arrays.floats(
+            distance,
+            "the signed distances [m]",
+            shape=shape,
+            copy=True,
+            writeable=False,
+            error=InputError,
+        )
 
     def near_distances(self, within: float) -> NearPairs:
         """Every pair's d and ∂d/∂q of the pairs with d < ``within`` (:meth:`CollisionScene.near`).
@@ -491,6 +532,8 @@ def _local_point(point: npt.ArrayLike) -> np.ndarray:
 #: The memo key of the last :meth:`Configuration.near_distances` (and, with the distance, of
 #: each one).
 _NEAR = ("configuration", "near_distances")
+#: The memo key of distances kept by :meth:`Configuration.keep_signed_distances`.
+_SIGNED = ("configuration", "signed_distances")
 
 #: Every per-state quantity (what :meth:`Configuration.update` may have to clear).
 CACHED = state_property_names(Configuration)

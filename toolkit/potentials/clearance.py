@@ -44,8 +44,11 @@ class _HasSelfDistance(Protocol):
     def self_distance(self) -> np.ndarray: ...
 
 
-class _SelfOnly:
-    """The self pairs' distances of a state, as :func:`self_distances` keeps them."""
+class SelfPairDistances:
+    """The self pairs' distances of a state [m], as :func:`self_distances` keeps them.
+
+    For :func:`keep_self_distances`, where they were computed without the obstacle pairs.
+    """
 
     __slots__ = ("self_distance",)
 
@@ -78,7 +81,7 @@ def self_distances(state: Configuration) -> np.ndarray:
     if scene is None:
         raise InputError("self-contact needs a configuration with a collision scene")
     holder = state.cached(
-        SELF_DISTANCES, lambda: _SelfOnly(scene.self_signed_distances(state.data))
+        SELF_DISTANCES, lambda: SelfPairDistances(scene.self_signed_distances(state.data))
     )
     return holder.self_distance
 
@@ -118,14 +121,18 @@ class ClearancePotential(Watched):
         """Active pairs with d <= 0 (touching or overlapping), self pairs included."""
         active = self._active(state)
         scene = state.scene
-        # the pairs within d₀ (read for the gradient anyway) tell whether any touches; only
-        # then is every pair read, for the names
-        near = state.near_distances(self.influence)
-        touching_rows = near.row_distance <= 0.0
-        touching = active.size > 0 and bool(
-            np.any(touching_rows & active[near.rows % max(active.size, 1)])
-        )
-        if not touching and not np.any(near.self_row_distance <= 0.0):
+        # every pair's d tells whether any touches: what the monitor's compiled query kept at
+        # the state, or the pairs within d₀ (read for the gradient anyway), which give every
+        # pair's d; only then is every pair read in full, for the names
+        if not state.knows_signed_distances():
+            near = state.near_distances(self.influence)
+            if scene is not None and scene.self_contact:
+                keep_self_distances(state, near)
+        distance = state.signed_distances
+        touching = bool(np.any((distance <= 0.0) & active[None, :]))
+        if scene is not None and scene.self_contact and len(scene.self_pairs):
+            touching = touching or bool(np.any(self_distances(state) <= 0.0))
+        if not touching:
             return ()
         distances = state.distances
         touching_pairs = (distances.distance <= 0.0) & active[None, :]

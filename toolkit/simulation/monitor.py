@@ -24,7 +24,7 @@ from toolkit.compiled.switch import reference_active
 from toolkit.kinematics.configuration import Configuration
 from toolkit.model.planar_model import PlanarModel
 from toolkit.potentials.base import Potential
-from toolkit.potentials.clearance import self_distances
+from toolkit.potentials.clearance import SelfPairDistances, keep_self_distances, self_distances
 from toolkit.simulation.fused_plan import FusedDistances, fused_distances
 from toolkit.simulation.result import SimulationStatus
 
@@ -119,20 +119,31 @@ class StepMonitor:
         self._query: FusedDistances | None = None
         self._query_made = False
 
-    def _compiled(self, state: Configuration) -> tuple[np.ndarray, np.ndarray] | None:
-        """(L, O) and (P,) d at the state by the compiled query, or None: the scene's run."""
+    def _compiled(self, state: Configuration) -> None:
+        """Keep every pair's d at the state by the compiled query, where it answers.
+
+        The state then gives them to every reader at the state (its
+        :attr:`~toolkit.kinematics.Configuration.signed_distances`,
+        :func:`~toolkit.potentials.clearance.self_distances`): the potentials' domain
+        checks and the collision log below. Where it does not answer, they compute them.
+        """
         scene = self.scene
-        if scene is None or scene.cutoff is not None or reference_active():
-            return None
+        if scene is None or not (scene.obstacles or len(scene.self_pairs)):
+            return
+        if scene.cutoff is not None or reference_active():
+            return
         if not self._query_made:
             self._query, self._query_made = fused_distances(scene), True
         if self._query is None:
-            return None
+            return
         found = self._query.signed(state.data)
         if found is None:
-            return None
+            return
         obstacle, own = found
-        return obstacle.reshape(len(scene.link_names), len(scene.obstacle_names)), own
+        state.keep_signed_distances(
+            obstacle.reshape(len(scene.link_names), len(scene.obstacle_names))
+        )
+        keep_self_distances(state, SelfPairDistances(own))
 
     def check(self, t: float, state: Configuration, qd: np.ndarray) -> SimulationStatus | None:
         """None when the state at t is valid, else the status that says why not.
@@ -165,6 +176,7 @@ class StepMonitor:
                 t,
                 f"joint '{name}'",
             )
+        self._compiled(state)
         for potential in self.potentials:
             found = potential.violations(state)
             if found:
@@ -173,15 +185,10 @@ class StepMonitor:
                 )
         stop = None
         scene = self.scene
-        if scene is None or not (scene.obstacles or len(scene.self_pairs)):
-            return None
-        compiled = self._compiled(state)
-        if scene.obstacles:
-            distance = state.signed_distances if compiled is None else compiled[0]
-            stop = self._check_collisions(t, distance)
-        if len(scene.self_pairs):
-            own = self_distances(state) if compiled is None else compiled[1]
-            crossed = self._check_self_contact(t, own)
+        if scene is not None and scene.obstacles:
+            stop = self._check_collisions(t, state.signed_distances)
+        if scene is not None and len(scene.self_pairs):
+            crossed = self._check_self_contact(t, self_distances(state))
             stop = stop if stop is not None else crossed
         return stop
 
