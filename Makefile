@@ -129,9 +129,9 @@ docs-check: docs browser
 # - test-suite: the tests on two processes, but the notebooks' and the site's;
 # - test-site: in turn lint, the notebooks' tests, the site's build and its browser check.
 # The second is mostly one process long (lint, one notebook kernel at a time, the build), so
-# side by side the two keep both cores busy to the end: on fresh clones here 7 min 10 s to
-# 8 min 6 s (six runs in two hours, the host's speed varying) instead of 8 min 19 s one after
-# the other (setup included).
+# side by side the two keep both cores busy to the end: on fresh clones here 6 min 45 s to
+# 6 min 54 s (three runs, setup included; docs/results/performance.md) instead of 8 min 19 s
+# one after the other.
 # setup and browser come first, one after the other (both may call apt-get).
 test:
 	@start=$$(date +%s); \
