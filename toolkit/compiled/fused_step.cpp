@@ -520,9 +520,12 @@ static PyObject *make_step(PyObject *args) {
   return capsule;
 }
 
-static PyObject *make(PyObject *, PyObject *args) {
-  try {  // a C++ exception (an allocation, Pinocchio's checks) becomes a Python error
-    return make_step(args);
+// A maker called from Python: a C++ exception (an allocation, Pinocchio's checks) becomes a
+// Python error.
+template <PyObject *(*Make)(PyObject *)>
+PyObject *guarded(PyObject *, PyObject *args) {
+  try {
+    return Make(args);
   } catch (const std::exception &error) {
     PyErr_Format(PyExc_RuntimeError, "make: %s", error.what());
     return nullptr;
@@ -596,15 +599,6 @@ static PyObject *make_distances_of(PyObject *args) {
   PyObject *capsule = PyCapsule_New(owned.get(), DISTANCES, destroy_distances);
   if (capsule) owned.release();
   return capsule;
-}
-
-static PyObject *make_distances(PyObject *, PyObject *args) {
-  try {
-    return make_distances_of(args);
-  } catch (const std::exception &error) {
-    PyErr_Format(PyExc_RuntimeError, "make: %s", error.what());
-    return nullptr;
-  }
 }
 
 static PyObject *distances(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
@@ -698,10 +692,11 @@ static PyObject *evaluate(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
 }
 
 static PyMethodDef methods[] = {
-    {"make", make, METH_VARARGS, "make(model, data, spec) -> step: the fused step of a controller."},
+    {"make", guarded<make_step>, METH_VARARGS,
+     "make(model, data, spec) -> step: the fused step of a controller."},
     {"evaluate", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(evaluate)),
      METH_FASTCALL, "evaluate(step, t, q, qd, desired) -> (x, q, qd), or an int status."},
-    {"make_distances", make_distances, METH_VARARGS,
+    {"make_distances", guarded<make_distances_of>, METH_VARARGS,
      "make_distances(model, spec) -> query: a scene's distances for the monitor."},
     {"distances", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(distances)),
      METH_FASTCALL, "distances(query, data) -> (obstacle pairs' d, self pairs' d), or an int status."},
