@@ -129,8 +129,8 @@ docs-check: docs browser
 # - test-suite: the tests on two processes, but the notebooks' and the site's;
 # - test-site: in turn lint, the notebooks' tests, the site's build and its browser check.
 # The second is mostly one process long (lint, one notebook kernel at a time, the build), so
-# side by side the two keep both cores busy to the end: on fresh clones here 6 min 45 s to
-# 6 min 54 s (three runs, setup included; docs/results/performance.md) instead of 8 min 19 s
+# side by side the two keep both cores busy to the end: on fresh clones here 6 min 14 s to
+# 6 min 54 s (five runs, setup included; docs/results/performance.md) instead of 8 min 19 s
 # one after the other.
 # setup and browser come first, one after the other (both may call apt-get).
 test:
