@@ -49,15 +49,25 @@ static const char *const DISTANCES = "toolkit.compiled._fused_step.Distances";
 
 namespace {
 
-struct Owned {
-  fused::Step step;
-  double bound = 1e6;  // MAX_STATE of toolkit/kinematics/state_cache.py
-  // The Python objects the step reads by reference (a clearance term's geometry model and
-  // data): kept alive as long as the step.
+// The Python objects a step or a query reads by reference (the model and data, geometry
+// models and data), kept alive as long as it.
+struct Keeper {
   std::vector<PyObject *> kept;
-  ~Owned() {
+  void keep(PyObject *object) {
+    Py_INCREF(object);
+    kept.push_back(object);
+  }
+  Keeper() = default;
+  Keeper(const Keeper &) = delete;
+  Keeper &operator=(const Keeper &) = delete;
+  ~Keeper() {
     for (PyObject *object : kept) Py_DECREF(object);
   }
+};
+
+struct Owned : Keeper {
+  fused::Step step;
+  double bound = 1e6;  // MAX_STATE of toolkit/kinematics/state_cache.py
 };
 
 template <class T>
@@ -91,6 +101,22 @@ bool doubles(PyObject *sequence, Py_ssize_t n, double *out, const char *what) {
   }
   Py_DECREF(fast);
   return true;
+}
+
+// Each item of a sequence (named `what`) as `width` doubles, handed to take(row) in order;
+// false with an exception where an item is not such numbers (named `item`) or take refuses
+// it (take sets the exception).
+template <class Take>
+bool each_row(PyObject *sequence, Py_ssize_t width, const char *what, const char *item,
+              Take &&take) {
+  PyObject *fast = PySequence_Fast(sequence, what);
+  if (!fast) return false;
+  std::vector<double> row(static_cast<std::size_t>(width));
+  bool ok = true;
+  for (Py_ssize_t k = 0; ok && k < PySequence_Fast_GET_SIZE(fast); k++)
+    ok = doubles(PySequence_Fast_GET_ITEM(fast, k), width, row.data(), item) && take(row.data());
+  Py_DECREF(fast);
+  return ok;
 }
 
 // n integers of a sequence into out, each in [0, limit); false with an exception otherwise.
@@ -135,14 +161,8 @@ bool thesis_payload(PyObject *payload, const pin::Model &model, fused::ThesisObs
     out.frames.push_back(static_cast<pin::FrameIndex>(frames[i]));
     out.parents.push_back(static_cast<int>(parents[i]));
   }
-  PyObject *obstacles = PySequence_Fast(oobstacles, "obstacles");
-  if (!obstacles) return false;
-  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(obstacles); k++) {
-    double row[9];
-    if (!doubles(PySequence_Fast_GET_ITEM(obstacles, k), 9, row, "a thesis obstacle")) {
-      Py_DECREF(obstacles);
-      return false;
-    }
+  const bool read = each_row(oobstacles, 9, "obstacles", "a thesis obstacle",
+                             [&](const double *row) {
     fused::Contour c;
     c.circle = row[0] != 0.0;
     c.cx = row[1];
@@ -158,8 +178,9 @@ bool thesis_payload(PyObject *payload, const pin::Model &model, fused::ThesisObs
       c.hy = row[8];
     }
     out.contours.push_back(c);
-  }
-  Py_DECREF(obstacles);
+    return true;
+  });
+  if (!read) return false;
   out.resize();
   return true;
 }
@@ -196,26 +217,17 @@ bool self_payload(PyObject *ogeometry, PyObject *ogdata, PyObject *opairs,
   if (!geometry_pair(ogeometry, ogdata, model, geometry, gdata)) return false;
   const double count = static_cast<double>(geometry->collisionPairs.size());
   const double objects = static_cast<double>(geometry->geometryObjects.size());
-  PyObject *pairs = PySequence_Fast(opairs, "self pairs");
-  if (!pairs) return false;
-  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(pairs); k++) {
-    double row[10];
-    if (!doubles(PySequence_Fast_GET_ITEM(pairs, k), 10, row, "a self pair")) {
-      Py_DECREF(pairs);
-      return false;
-    }
+  const bool read = each_row(opairs, 10, "self pairs", "a self pair", [&](const double *row) {
     const double joints = static_cast<double>(model.njoints);
     if (!(row[0] >= 0.0 && row[0] < count) || !(row[1] >= 0.0 && row[1] < objects) ||
         !(row[2] >= 0.0 && row[2] < objects) || row[1] == row[2] ||
         !(row[3] >= 0.0 && row[3] < joints) || !(row[4] >= 0.0 && row[4] < joints) ||
         !(row[7] > 0.0)) {
-      Py_DECREF(pairs);
       PyErr_SetString(PyExc_ValueError, "make: a self pair outside the models");
       return false;
     }
     const pin::CollisionPair &pair = geometry->collisionPairs[static_cast<std::size_t>(row[0])];
     if (static_cast<double>(pair.first) != row[1] || static_cast<double>(pair.second) != row[2]) {
-      Py_DECREF(pairs);
       PyErr_SetString(PyExc_ValueError, "make: a self pair is not its collision pair");
       return false;
     }
@@ -231,14 +243,13 @@ bool self_payload(PyObject *ogeometry, PyObject *ogdata, PyObject *opairs,
     p.coplanar = row[8] != 0.0;
     p.crossing = row[9];
     out.self_pairs.push_back(p);
-  }
-  Py_DECREF(pairs);
+    return true;
+  });
+  if (!read) return false;
   out.self_geometry = geometry;
   out.self_data = gdata;
-  Py_INCREF(ogeometry);
-  owned.kept.push_back(ogeometry);
-  Py_INCREF(ogdata);
-  owned.kept.push_back(ogdata);
+  owned.keep(ogeometry);
+  owned.keep(ogdata);
   return true;
 }
 
@@ -268,17 +279,9 @@ bool clearance_payload(PyObject *payload, const pin::Model &model, Owned &owned,
   out.geometry = geometry;
   out.geometry_data = gdata;
   out.influence = influence;
-  PyObject *pairs = PySequence_Fast(opairs, "pairs");
-  if (!pairs) return false;
-  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(pairs); k++) {
-    double row[6];
-    if (!doubles(PySequence_Fast_GET_ITEM(pairs, k), 6, row, "a clearance pair")) {
-      Py_DECREF(pairs);
-      return false;
-    }
+  const bool read = each_row(opairs, 6, "pairs", "a clearance pair", [&](const double *row) {
     if (!(row[0] >= 0.0 && row[0] < static_cast<double>(count)) ||
         !(row[1] >= 0.0 && row[1] < static_cast<double>(model.njoints))) {
-      Py_DECREF(pairs);
       PyErr_SetString(PyExc_ValueError, "make: a clearance pair outside the models");
       return false;
     }
@@ -290,12 +293,11 @@ bool clearance_payload(PyObject *payload, const pin::Model &model, Owned &owned,
     p.cy = row[4];
     p.bound = row[5];
     out.pairs.push_back(p);
-  }
-  Py_DECREF(pairs);
-  Py_INCREF(ogeometry);
-  owned.kept.push_back(ogeometry);
-  Py_INCREF(ogdata);
-  owned.kept.push_back(ogdata);
+    return true;
+  });
+  if (!read) return false;
+  owned.keep(ogeometry);
+  owned.keep(ogdata);
   if (oself && !self_payload(oself, oself_data, oself_pairs, model, owned, out)) return false;
   out.prepare();
   return true;
@@ -343,16 +345,8 @@ void destroy(PyObject *capsule) {
 
 // A scene's distance query and the Python objects it reads by reference (the model, the
 // geometry models and the query's own geometry data).
-struct OwnedDistances {
+struct OwnedDistances : Keeper {
   fused::SceneDistances query;
-  std::vector<PyObject *> kept;
-  void keep(PyObject *object) {
-    Py_INCREF(object);
-    kept.push_back(object);
-  }
-  ~OwnedDistances() {
-    for (PyObject *object : kept) Py_DECREF(object);
-  }
 };
 
 void destroy_distances(PyObject *capsule) {
@@ -421,10 +415,8 @@ static PyObject *make_step(PyObject *args) {
   }
   auto owned = std::make_unique<Owned>();
   // The model and the data are read by reference: kept alive as long as the step.
-  Py_INCREF(omodel);
-  owned->kept.push_back(omodel);
-  Py_INCREF(odata);
-  owned->kept.push_back(odata);
+  owned->keep(omodel);
+  owned->keep(odata);
   fused::Step &s = owned->step;
   s.model = model;
   s.data = data;
@@ -573,18 +565,10 @@ static PyObject *make_distances_of(PyObject *args) {
   s.self_data = own_data;
   owned->keep(oself);
   owned->keep(oself_data);
-  PyObject *pairs = PySequence_Fast(oself_pairs, "self pairs");
-  if (!pairs) return nullptr;
-  for (Py_ssize_t k = 0; k < PySequence_Fast_GET_SIZE(pairs); k++) {
-    double row[3];
-    if (!doubles(PySequence_Fast_GET_ITEM(pairs, k), 3, row, "a self pair")) {
-      Py_DECREF(pairs);
-      return nullptr;
-    }
+  const bool read = each_row(oself_pairs, 3, "self pairs", "a self pair", [&](const double *row) {
     if (!(row[0] >= 0.0 && row[0] < static_cast<double>(own->collisionPairs.size()))) {
-      Py_DECREF(pairs);
       PyErr_SetString(PyExc_ValueError, "make: a self pair outside the self geometry model");
-      return nullptr;
+      return false;
     }
     fused::CheckedSelfPair p;
     p.pair = static_cast<pin::PairIndex>(row[0]);
@@ -594,19 +578,28 @@ static PyObject *make_distances_of(PyObject *args) {
     add_once(s.self_capsules, static_cast<int>(pair.first));
     add_once(s.self_capsules, static_cast<int>(pair.second));
     s.self_pairs.push_back(p);
-  }
-  Py_DECREF(pairs);
+    return true;
+  });
+  if (!read) return nullptr;
   PyObject *capsule = PyCapsule_New(owned.get(), DISTANCES, destroy_distances);
   if (capsule) owned.release();
   return capsule;
 }
 
-static PyObject *distances(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
-  if (nargs != 2) {
-    PyErr_SetString(PyExc_TypeError, "distances(query, data)");
+// The object a call works on: the capsule `name` in args[0] of a call with `count`
+// arguments; null with a TypeError (the call's `usage`) or the capsule's error otherwise.
+template <class T>
+T *called_on(const char *name, PyObject *const *args, Py_ssize_t nargs, Py_ssize_t count,
+             const char *usage) {
+  if (nargs != count) {
+    PyErr_SetString(PyExc_TypeError, usage);
     return nullptr;
   }
-  OwnedDistances *owned = static_cast<OwnedDistances *>(PyCapsule_GetPointer(args[0], DISTANCES));
+  return static_cast<T *>(PyCapsule_GetPointer(args[0], name));
+}
+
+static PyObject *distances(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
+  auto *owned = called_on<OwnedDistances>(DISTANCES, args, nargs, 2, "distances(query, data)");
   if (!owned) return nullptr;
   fused::SceneDistances &s = owned->query;
   pin::Data *data = extract_ref<pin::Data>(args[1], "data");
@@ -640,11 +633,7 @@ static PyObject *distances(PyObject *, PyObject *const *args, Py_ssize_t nargs) 
 }
 
 static PyObject *evaluate(PyObject *, PyObject *const *args, Py_ssize_t nargs) {
-  if (nargs != 5) {
-    PyErr_SetString(PyExc_TypeError, "evaluate(step, t, q, qd, desired)");
-    return nullptr;
-  }
-  Owned *owned = static_cast<Owned *>(PyCapsule_GetPointer(args[0], CAPSULE));
+  auto *owned = called_on<Owned>(CAPSULE, args, nargs, 5, "evaluate(step, t, q, qd, desired)");
   if (!owned) return nullptr;
   fused::Step &s = owned->step;
   const npy_intp n = s.n;
@@ -699,7 +688,8 @@ static PyMethodDef methods[] = {
     {"make_distances", guarded<make_distances_of>, METH_VARARGS,
      "make_distances(model, spec) -> query: a scene's distances for the monitor."},
     {"distances", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(distances)),
-     METH_FASTCALL, "distances(query, data) -> (obstacle pairs' d, self pairs' d), or an int status."},
+     METH_FASTCALL,
+     "distances(query, data) -> (obstacle pairs' d, self pairs' d), or an int status."},
     {nullptr, nullptr, 0, nullptr}};
 
 static PyModuleDef module = {PyModuleDef_HEAD_INIT, "_fused_step",
